@@ -1,0 +1,36 @@
+# ALANDR: one-command set-up, build, tests and demos. See README.md.
+SHELL := /bin/bash
+WS := $(CURDIR)/.ws
+PY := /usr/bin/python3
+CATKIN_ARGS := -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) -DPython3_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON
+JOBS ?= 2
+SIM_SECONDS ?= 30
+
+.PHONY: all deps build test lint sim bench clean
+
+all: build
+
+deps:
+	bash tools/install_deps.sh
+
+$(WS)/src/alandr:
+	mkdir -p $(WS)/src
+	ln -sfn ../.. $(WS)/src/alandr
+
+build: $(WS)/src/alandr
+	cd $(WS) && catkin_make -j$(JOBS) $(CATKIN_ARGS)
+
+# Every gtest, pytest and rostest, and lint; the last line is "N passed, N failed".
+test: deps build
+	bash tools/run_tests.sh
+
+lint:
+	$(PY) tools/lint.py
+
+# The simulator alone, headless, for SIM_SECONDS of sim time.
+sim: deps build
+	source $(WS)/devel/setup.bash && tools/with_free_master.sh \
+	  roslaunch alandr sim.launch duration:=$(SIM_SECONDS) rate:=0
+
+clean:
+	rm -rf $(WS) output

@@ -1,0 +1,64 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Lint as a test: flake8 on every Python file, clang-format --dry-run on every C++ file.
+
+One JUnit test case per checked file (--junit FILE); exit status 1 when any file fails.
+"""
+import argparse
+import pathlib
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+TOP = pathlib.Path(__file__).resolve().parent.parent
+SKIP = {'.ws', '.git', 'output', '.build'}
+
+
+def tracked(patterns):
+    files = []
+    for pattern in patterns:
+        files += [p for p in TOP.rglob(pattern) if not (SKIP & set(p.relative_to(TOP).parts))
+                  and not any(part.startswith('.ws') for part in p.relative_to(TOP).parts)]
+    return sorted(set(files))
+
+
+def python_files():
+    files = tracked(['*.py'])
+    for script in (TOP / 'scripts').glob('*'):
+        if script.is_file() and script.read_text(errors='replace').startswith('#!/usr/bin/python3'):
+            files.append(script)
+    return sorted(set(files))
+
+
+def run(cmd):
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return proc.returncode == 0 and not proc.stdout.strip(), proc.stdout
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--junit', help='write a JUnit XML report here')
+    args = parser.parse_args()
+    cases = []
+    for path in python_files():
+        ok, out = run(['/usr/bin/python3', '-m', 'flake8', '--config', str(TOP / '.flake8'), str(path)])
+        cases.append(('flake8', path, ok, out))
+    for path in tracked(['*.cpp', '*.h', '*.hpp']):
+        ok, out = run(['clang-format', '--dry-run', '--Werror', '--style=file', str(path)])
+        cases.append(('clang_format', path, ok, out))
+    suite = ET.Element('testsuite', name='lint', tests=str(len(cases)),
+                       failures=str(sum(not c[2] for c in cases)))
+    for tool, path, ok, out in cases:
+        case = ET.SubElement(suite, 'testcase', classname=tool, name=str(path.relative_to(TOP)))
+        if not ok:
+            ET.SubElement(case, 'failure', message=f'{tool} found problems').text = out
+            print(f'{tool}: {path.relative_to(TOP)}\n{out}')
+    if args.junit:
+        ET.ElementTree(suite).write(args.junit, encoding='utf-8', xml_declaration=True)
+    bad = sum(not c[2] for c in cases)
+    print(f'lint: {len(cases) - bad} files clean, {bad} with problems')
+    return 1 if bad else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
