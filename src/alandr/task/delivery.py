@@ -1,0 +1,221 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""The delivery mission: Initialise -> TravelToBlock -> ReorientAtBlock -> Grasp -> TravelToDropoff
+-> ReorientAtDropoff -> Release -> Done, or Failed(reason).
+
+The states hold the decisions (what to retry, when to move the base, when to give up); the mechanics come from an
+injected `ports` object (the task node wraps actionlib clients and tf; tests pass fakes). Every port call receives
+the time left in its state, so nothing waits longer than its state's timeout. Port methods return a `Result`.
+
+Ports used (all times in seconds, points and poses in the `world` frame as (x, y) / (x, y, yaw)):
+  wait_ready(timeout_s) -> Result                      clock, tf and a map are available
+  map_coverage() -> float                              known fraction of the map around the block region
+  mapping_pass(timeout_s) -> Result                    drive a short mapping route
+  block_search_point() -> (x, y)                       the block region's centre
+  dropoff_point() -> (x, y)
+  choose_approach(target_xy, purpose) -> Result        value = base pose from which the arm reaches target_xy
+                                                       (purpose 'pick' or 'place'); reason 'unreachable' if none
+  drive_to(pose, timeout_s) -> Result                  reason 'blocked' when the way is blocked (we replan)
+  turn_to(yaw, timeout_s) -> Result
+  pick(target_xy, timeout_s) -> Result                 value = block (x, y); reasons 'no blob', 'unreachable',
+                                                       'suction not confirmed', 'timeout'
+  holding() -> bool                                    the suction sensor
+  locate_block(timeout_s) -> Result                    value = block (x, y), looking around with the camera
+  place(target_xy, timeout_s) -> Result
+"""
+import dataclasses
+from typing import Any
+
+from alandr.task.machine import DONE, FAILED, Context, State, StateFailure, StateMachine
+
+NO_BLOB = 'no blob'
+UNREACHABLE = 'unreachable'
+SUCTION = 'suction not confirmed'
+BLOCKED = 'blocked'
+
+
+@dataclasses.dataclass
+class Result:
+    ok: bool
+    reason: str = ''
+    value: Any = None
+
+
+@dataclasses.dataclass
+class DeliveryParams:
+    """Timeouts (s of sim time), retry limits and the map-coverage threshold of the mission."""
+
+    init_timeout_s: float = 120.0
+    travel_timeout_s: float = 300.0
+    reorient_timeout_s: float = 60.0
+    grasp_timeout_s: float = 180.0
+    release_timeout_s: float = 90.0
+    locate_timeout_s: float = 90.0
+    min_map_coverage: float = 0.6       # below this known fraction, Initialise drives a mapping pass
+    travel_attempts: int = 4            # visits of a travel state: the first try plus replans / base moves
+    grasp_attempts: int = 3             # pick tries per visit of Grasp (look again, retry suction)
+    grasp_visits: int = 3               # Grasp may be re-entered after moving the base or a dropped block
+
+
+class Initialise(State):
+    outcomes = ('ready',)
+
+    def __init__(self, ports, params):
+        super().__init__('Initialise', params.init_timeout_s)
+        self.ports, self.params = ports, params
+
+    def execute(self, ctx):
+        _require(self.ports.wait_ready(ctx.remaining()), 'not ready')
+        if self.ports.map_coverage() < self.params.min_map_coverage:
+            _require(self.ports.mapping_pass(ctx.remaining()), 'mapping pass failed')
+        return 'ready'
+
+
+class Travel(State):
+    """Choose an approach pose for the target with the arm's reachability test, then drive there."""
+
+    outcomes = ('arrived', 'replan')
+
+    def __init__(self, name, ports, params, purpose):
+        super().__init__(name, params.travel_timeout_s, params.travel_attempts)
+        self.ports, self.purpose = ports, purpose
+
+    def target(self, ctx):
+        if self.purpose == 'pick':
+            return ctx.blackboard.get('block_xy') or self.ports.block_search_point()
+        return self.ports.dropoff_point()
+
+    def execute(self, ctx):
+        approach = self.ports.choose_approach(self.target(ctx), self.purpose)
+        if not approach.ok:
+            raise StateFailure(f'{UNREACHABLE}: {approach.reason}' if UNREACHABLE not in approach.reason
+                               else approach.reason)
+        ctx.blackboard[f'{self.purpose}_pose'] = approach.value
+        drive = self.ports.drive_to(approach.value, ctx.remaining())
+        if drive.ok:
+            return 'arrived'
+        if drive.reason.startswith(BLOCKED):
+            ctx.reason = drive.reason
+            return 'replan'
+        raise StateFailure(drive.reason or 'drive failed')
+
+
+class Reorient(State):
+    outcomes = ('done',)
+
+    def __init__(self, name, ports, params, purpose):
+        super().__init__(name, params.reorient_timeout_s, params.travel_attempts)
+        self.ports, self.purpose = ports, purpose
+
+    def execute(self, ctx):
+        pose = ctx.blackboard[f'{self.purpose}_pose']
+        _require(self.ports.turn_to(pose[2], ctx.remaining()), 'turn failed')
+        return 'done'
+
+
+class Grasp(State):
+    """Rough camera pose, locate, pick, transit: retried when the camera sees no blob or suction fails."""
+
+    outcomes = ('grasped', 'move_base')
+
+    def __init__(self, ports, params):
+        super().__init__('Grasp', params.grasp_timeout_s, params.grasp_visits)
+        self.ports, self.params = ports, params
+
+    def execute(self, ctx):
+        reasons = []
+        for _ in range(self.params.grasp_attempts):
+            target = ctx.blackboard.get('block_xy') or self.ports.block_search_point()
+            pick = self.ports.pick(target, ctx.remaining())
+            if pick.value is not None:
+                ctx.blackboard['block_xy'] = pick.value
+            if pick.ok:
+                return 'grasped'
+            reasons.append(pick.reason)
+            if pick.reason.startswith(UNREACHABLE) and pick.value is not None:
+                ctx.reason = pick.reason
+                return 'move_base'      # the block was seen but is out of reach from here: move the base
+            if not (pick.reason.startswith(NO_BLOB) or pick.reason.startswith(SUCTION)):
+                break
+        raise StateFailure('; '.join(reasons) or 'pick failed')
+
+
+class TravelToDropoff(Travel):
+    outcomes = ('arrived', 'replan', 'dropped')
+
+    def __init__(self, ports, params):
+        super().__init__('TravelToDropoff', ports, params, 'place')
+
+    def execute(self, ctx):
+        if not self.ports.holding():
+            ctx.reason = 'block dropped'
+            return 'dropped'
+        outcome = super().execute(ctx)
+        if not self.ports.holding():
+            ctx.reason = 'block dropped on the way'
+            return 'dropped'
+        return outcome
+
+
+class LocateBlock(State):
+    """The suction sensor lost the block: find it again with the camera."""
+
+    outcomes = ('found',)
+
+    def __init__(self, ports, params):
+        super().__init__('LocateBlock', params.locate_timeout_s, params.grasp_visits)
+        self.ports = ports
+
+    def execute(self, ctx):
+        found = _require(self.ports.locate_block(ctx.remaining()), NO_BLOB)
+        ctx.blackboard['block_xy'] = found.value
+        return 'found'
+
+
+class Release(State):
+    outcomes = ('released',)
+
+    def __init__(self, ports, params):
+        super().__init__('Release', params.release_timeout_s)
+        self.ports = ports
+
+    def execute(self, ctx):
+        _require(self.ports.place(self.ports.dropoff_point(), ctx.remaining()), 'release failed')
+        return 'released'
+
+
+def _require(result, default_reason):
+    if not result.ok:
+        raise StateFailure(result.reason or default_reason)
+    return result
+
+
+def build_delivery(ports, params=None, on_transition=None):
+    """The delivery StateMachine over `ports` (see the module docstring)."""
+    params = params or DeliveryParams()
+    states = [Initialise(ports, params),
+              Travel('TravelToBlock', ports, params, 'pick'),
+              Reorient('ReorientAtBlock', ports, params, 'pick'),
+              Grasp(ports, params),
+              TravelToDropoff(ports, params),
+              Reorient('ReorientAtDropoff', ports, params, 'place'),
+              LocateBlock(ports, params),
+              Release(ports, params)]
+    transitions = {
+        ('Initialise', 'ready'): 'TravelToBlock',
+        ('TravelToBlock', 'arrived'): 'ReorientAtBlock',
+        ('TravelToBlock', 'replan'): 'TravelToBlock',
+        ('ReorientAtBlock', 'done'): 'Grasp',
+        ('Grasp', 'grasped'): 'TravelToDropoff',
+        ('Grasp', 'move_base'): 'TravelToBlock',
+        ('TravelToDropoff', 'arrived'): 'ReorientAtDropoff',
+        ('TravelToDropoff', 'replan'): 'TravelToDropoff',
+        ('TravelToDropoff', 'dropped'): 'LocateBlock',
+        ('LocateBlock', 'found'): 'TravelToBlock',
+        ('ReorientAtDropoff', 'done'): 'Release',
+        ('Release', 'released'): DONE,
+    }
+    return StateMachine(states, transitions, 'Initialise', on_transition)
+
+
+__all__ = ['Result', 'DeliveryParams', 'build_delivery', 'Context', 'DONE', 'FAILED', 'NO_BLOB', 'UNREACHABLE',
+           'SUCTION', 'BLOCKED']
