@@ -13,11 +13,8 @@ all: build
 deps:
 	bash tools/install_deps.sh
 
-$(WS)/src/alandr:
-	mkdir -p $(WS)/src
-	ln -sfn ../.. $(WS)/src/alandr
-
-build: $(WS)/src/alandr
+build:
+	bash tools/link_workspace.sh $(WS)
 	cd $(WS) && catkin_make -j$(JOBS) $(CATKIN_ARGS)
 
 # Every gtest, pytest and rostest, and lint; the last line is "N passed, N failed".
