@@ -9,6 +9,8 @@ results="${ws}/build/test_results/alandr"
 source "${ws}/devel/setup.bash"
 set -u
 export ROS_HOSTNAME=127.0.0.1
+# ROS tools with "#!/usr/bin/env python3" (hztest, ...) must find the ROS Python, not a pyenv one.
+export PATH="/usr/bin:${PATH}"
 rm -rf "${results}"
 mkdir -p "${results}"
 

@@ -1,0 +1,270 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""sim_node: the ODE simulator (alandr.sim.simulator) as a ROS node; it owns sim time.
+
+Publishes (stamped with the sim time at which each was taken):
+  /clock (rosgraph_msgs/Clock)       ~clock_rate Hz of sim time and with every other message; use_sim_time everywhere
+  scan (sensor_msgs/LaserScan)       frame laser, ~lidar_rate Hz, REP-117 (+inf = no return)
+  odom (nav_msgs/Odometry)           frame odom, child base_link, twist in base_link, ~odom_rate Hz
+  tf odom -> base_link               with every odom
+  joint_states (sensor_msgs/JointState)  wheels + the six UR3 joints, ~odom_rate Hz
+  ground_truth (nav_msgs/Odometry)   frame world, child base_link: EVALUATION ONLY, never on tf
+  sim/block_pose (geometry_msgs/PoseStamped)  block centre in world, ~lidar_rate Hz: evaluation only
+  sim/start_pose (geometry_msgs/PoseStamped, latched)  the robot's start pose in world (updated by sim/reset)
+  sim/collisions (std_msgs/UInt32)   contact points robot <-> anything but the floor, summed since start
+Subscribes:
+  cmd_vel (geometry_msgs/Twist)      linear.x, angular.z; NaN/inf ignored with a throttled warning;
+                                     no command for ~cmd_timeout s of sim time stops the wheels
+Services:
+  sim/reset (alandr/ResetSim)        seed in; robot and block poses out (zeroes odometry and sim/collisions)
+  sim/set_robot_pose (alandr/SetRobotPose)  teleport base_link (world frame)
+  sim/get_block_pose (alandr/GetBlockPose)  evaluation only
+Parameters (private; defaults in alandr.sim.simulator.SimParams, config/sim.yaml sets them): see FLAT_PARAMS and
+doc/sim.md. ~duration > 0 makes the node exit 0 after that many sim seconds.
+"""
+import math
+import queue
+import sys
+import threading
+import time
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState, LaserScan
+from std_msgs.msg import UInt32
+
+from alandr.robot import load_robot
+from alandr.sim.simulator import Simulator, params_from
+from alandr.sim.world import load_world
+from alandr.srv import (GetBlockPose, GetBlockPoseResponse, ResetSim, ResetSimResponse, SetRobotPose,
+                        SetRobotPoseResponse)
+
+WORLD_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'world', 'odom', 'base_link', 'laser'
+
+
+def _quaternion_z(yaw):
+    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+def _pose_stamped(stamp, x, y, yaw, z=0.0, quaternion=None):
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = WORLD_FRAME
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = x, y, z
+    q = quaternion if quaternion is not None else _quaternion_z(yaw)
+    (msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w) = q
+    return msg
+
+
+class SimNode:
+    """Params + pubs/subs/services around a Simulator; the main loop steps it and publishes what is due."""
+
+    def __init__(self):
+        self.params = params_from(lambda name, default: rospy.get_param('~' + name, default))
+        world = load_world(self.params.world)
+        self.sim = Simulator(world, load_robot(), self.params)
+        if self.params.start_x is not None and self.sim.start_clearance() < self.params.placement.margin:
+            rospy.logwarn('sim: the given start pose %s is %.3f m from an obstacle', self.sim.start_pose,
+                          self.sim.start_clearance())
+        self._lock = threading.Lock()
+        self._requests = queue.Queue()
+        self._last_warn = -math.inf
+        lp = self.params.lidar
+        self._scan = LaserScan()
+        self._scan.header.frame_id = LASER_FRAME
+        self._scan.angle_min, self._scan.angle_max = lp.angle_min, lp.angle_max
+        self._scan.angle_increment = lp.angle_increment
+        self._scan.scan_time = 1.0 / lp.rate_hz
+        self._scan.time_increment = 0.0
+        self._scan.range_min, self._scan.range_max = lp.range_min, lp.range_max
+        self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10)
+        self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=5)
+        self.odom_pub = rospy.Publisher('odom', Odometry, queue_size=10)
+        self.truth_pub = rospy.Publisher('ground_truth', Odometry, queue_size=10)
+        self.joint_pub = rospy.Publisher('joint_states', JointState, queue_size=10)
+        self.block_pub = rospy.Publisher('sim/block_pose', PoseStamped, queue_size=5)
+        self.start_pub = rospy.Publisher('sim/start_pose', PoseStamped, queue_size=1, latch=True)
+        self.collision_pub = rospy.Publisher('sim/collisions', UInt32, queue_size=5)
+        self.tf = tf2_ros.TransformBroadcaster()
+        rospy.Subscriber('cmd_vel', Twist, self._on_cmd_vel, queue_size=5)
+        rospy.Service('sim/reset', ResetSim, self._call(self._reset))
+        rospy.Service('sim/set_robot_pose', SetRobotPose, self._call(self._set_robot_pose))
+        rospy.Service('sim/get_block_pose', GetBlockPose, self._call(self._get_block_pose))
+        rospy.loginfo('sim: world %s (%s), seed %d, start %s, block %s, rate %s', world.name, world.path,
+                      self.params.seed, _fmt(self.sim.start_pose), _fmt(self.sim.block_start), self.params.rate)
+
+    # ------------------------------------------------------------------------------------------------ callbacks
+    def _on_cmd_vel(self, msg):
+        v, w = msg.linear.x, msg.angular.z
+        with self._lock:
+            ok = self.sim.command(v, w)
+        if not ok:
+            now = time.monotonic()
+            if now - self._last_warn > 5.0:
+                self._last_warn = now
+                rospy.logwarn('sim: ignoring cmd_vel with a non-finite value (linear.x=%s, angular.z=%s)', v, w)
+
+    def _call(self, handler):
+        """A service callback that runs handler(req) in the main loop between physics steps and returns its reply."""
+        def callback(req):
+            done = threading.Event()
+            box = {}
+            self._requests.put((handler, req, box, done))
+            if not done.wait(30.0):
+                raise rospy.ServiceException('simulator main loop did not answer within 30 s')
+            if 'error' in box:
+                raise rospy.ServiceException(box['error'])
+            return box['reply']
+        return callback
+
+    def _serve_requests(self):
+        while not self._requests.empty():
+            handler, req, box, done = self._requests.get_nowait()
+            try:
+                box['reply'] = handler(req)
+            except Exception as err:  # a bad request must not kill the simulator
+                box['error'] = str(err)
+            done.set()
+
+    def _reset(self, req):
+        try:
+            robot, block = self.sim.reset(req.seed)
+        except ValueError as err:
+            return ResetSimResponse(success=False, message=str(err))
+        self._publish_start()
+        rospy.loginfo('sim: reset with seed %d: robot %s, block %s', req.seed, _fmt(robot), _fmt(block))
+        return ResetSimResponse(success=True, message='', robot_x=robot[0], robot_y=robot[1], robot_yaw=robot[2],
+                                block_x=block[0], block_y=block[1], block_yaw=block[2])
+
+    def _set_robot_pose(self, req):
+        if not all(math.isfinite(v) for v in (req.x, req.y, req.yaw)):
+            return SetRobotPoseResponse(success=False, message=f'non-finite pose ({req.x}, {req.y}, {req.yaw})')
+        try:
+            self.sim.set_robot_pose(req.x, req.y, req.yaw)
+        except ValueError as err:
+            return SetRobotPoseResponse(success=False, message=str(err))
+        rospy.loginfo('sim: robot teleported to (%.3f, %.3f, %.3f)', req.x, req.y, req.yaw)
+        return SetRobotPoseResponse(success=True, message='')
+
+    def _get_block_pose(self, _):
+        pos, q = self.sim.block_pose()
+        return GetBlockPoseResponse(stamp=self._stamp(), x=pos[0], y=pos[1], z=pos[2], qx=q[0], qy=q[1], qz=q[2],
+                                    qw=q[3])
+
+    # ---------------------------------------------------------------------------------------------- publishing
+    def _stamp(self):
+        # Rounded to the nanosecond: rospy.Time.from_sec truncates (0.29 s would become 0.289999999 s).
+        return rospy.Time(0, int(round(self.sim.time * 1e9)))
+
+    def _publish_start(self):
+        self.start_pub.publish(_pose_stamped(self._stamp(), *self.sim.start_pose))
+
+    def _publish_scan(self, stamp):
+        self._scan.header.stamp = stamp
+        self._scan.ranges = self.sim.scan().tolist()
+        self.scan_pub.publish(self._scan)
+        pos, q = self.sim.block_pose()
+        self.block_pub.publish(_pose_stamped(stamp, pos[0], pos[1], 0.0, pos[2], q))
+        self.collision_pub.publish(UInt32(data=min(self.sim.physics.collision_count, 2 ** 32 - 1)))
+
+    def _publish_odom(self, stamp):
+        x, y, yaw = self.sim.odometry.pose
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = ODOM_FRAME
+        odom.child_frame_id = BASE_FRAME
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        q = _quaternion_z(yaw)
+        (odom.pose.pose.orientation.x, odom.pose.pose.orientation.y, odom.pose.pose.orientation.z,
+         odom.pose.pose.orientation.w) = q
+        odom.pose.covariance[0] = odom.pose.covariance[7] = 1e-3
+        odom.pose.covariance[35] = 1e-3
+        odom.twist.twist.linear.x = self.sim.odometry.v
+        odom.twist.twist.angular.z = self.sim.odometry.omega
+        odom.twist.covariance[0] = odom.twist.covariance[35] = 1e-3
+        self.odom_pub.publish(odom)
+        tf = TransformStamped()
+        tf.header = odom.header
+        tf.child_frame_id = BASE_FRAME
+        tf.transform.translation.x, tf.transform.translation.y = x, y
+        tf.transform.rotation = odom.pose.pose.orientation
+        self.tf.sendTransform(tf)
+        (gx, gy, gyaw), v_body, wz = self.sim.ground_truth()
+        truth = Odometry()
+        truth.header.stamp = stamp
+        truth.header.frame_id = WORLD_FRAME
+        truth.child_frame_id = BASE_FRAME
+        truth.pose.pose.position.x, truth.pose.pose.position.y = gx, gy
+        (truth.pose.pose.orientation.x, truth.pose.pose.orientation.y, truth.pose.pose.orientation.z,
+         truth.pose.pose.orientation.w) = _quaternion_z(gyaw)
+        truth.twist.twist.linear.x, truth.twist.twist.linear.y = float(v_body[0]), float(v_body[1])
+        truth.twist.twist.angular.z = wz
+        self.truth_pub.publish(truth)
+        names, positions, velocities = self.sim.joint_state()
+        js = JointState()
+        js.header.stamp = stamp
+        js.name = list(names)
+        js.position = positions.tolist()
+        js.velocity = velocities.tolist()
+        self.joint_pub.publish(js)
+
+    # --------------------------------------------------------------------------------------------------- loop
+    def run(self):
+        """Step and publish until shutdown or ~duration; returns the exit status."""
+        p = self.params
+        sim = self.sim
+        self.clock_pub.publish(Clock(clock=self._stamp()))
+        self._publish_start()
+        self._wall_start = time.monotonic()
+        wall_anchor, sim_anchor = self._wall_start, sim.time
+        log_wall, log_sim = wall_anchor, sim.time
+        next_log = sim.time + p.rtf_log_period
+        while not rospy.is_shutdown():
+            self._serve_requests()
+            with self._lock:
+                sim.step()
+            stamp = self._stamp()
+            odom_due, scan_due = sim.odom_due(), sim.scan_due()
+            if odom_due or scan_due or sim.clock_due():    # /clock first: no stamp is ever ahead of the clock
+                self.clock_pub.publish(Clock(clock=stamp))
+            if odom_due:
+                self._publish_odom(stamp)
+            if scan_due:
+                self._publish_scan(stamp)
+            now = time.monotonic()
+            if sim.time >= next_log - 1e-9:
+                rospy.loginfo('sim: t = %.1f s, real-time factor %.1f over the last %.0f s of sim time, '
+                              '%d collision contacts', sim.time, (sim.time - log_sim) / max(now - log_wall, 1e-9),
+                              sim.time - log_sim, sim.physics.collision_count)
+                log_wall, log_sim, next_log = now, sim.time, next_log + p.rtf_log_period
+            if 0.0 < p.duration <= sim.time + 1e-9:
+                wall = time.monotonic() - self._wall_start
+                rospy.loginfo('sim: duration %.1f s of sim time reached in %.1f s wall (real-time factor %.1f, '
+                              'process CPU %.1f s); exiting', p.duration, wall, sim.time / max(wall, 1e-9),
+                              time.process_time())
+                return 0
+            if p.rate > 0.0:
+                ahead = (sim.time - sim_anchor) / p.rate - (now - wall_anchor)
+                if ahead > 0.001:
+                    time.sleep(ahead)
+                elif ahead < -0.5:   # far behind (e.g. after a pause): re-anchor rather than rush
+                    wall_anchor, sim_anchor = now, sim.time
+        return 0
+
+
+def _fmt(pose):
+    return '(%.3f, %.3f, %.3f)' % tuple(pose)
+
+
+def main():
+    rospy.init_node('sim_node')
+    try:
+        node = SimNode()
+    except ValueError as err:
+        rospy.logfatal('sim: %s', err)
+        sys.exit(1)
+    status = node.run()
+    rospy.signal_shutdown('simulation finished')
+    sys.exit(status)
