@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// slam_node: ROS wrapper of alandr::slam::HectorSlam, a drop-in for hector_mapping (same parameter names/topics).
+//
+// Subscribes: scan (sensor_msgs/LaserScan, ~scan_topic) through a tf2_ros::MessageFilter on base_frame;
+//             initialpose (geometry_msgs/PoseWithCovarianceStamped): restart at that pose;
+//             syscommand (std_msgs/String): "reset" clears the map.
+// Publishes:  map + map_metadata (latched, every ~map_pub_period s), slam_out_pose (geometry_msgs/PoseStamped),
+//             poseupdate (geometry_msgs/PoseWithCovarianceStamped); tf map->odom (~pub_map_odom_transform; map->base
+//             when no odom frame exists) and static world->map = identity (~pub_world_map_transform).
+// Services:   dynamic_map (nav_msgs/GetMap, ~advertise_map_service), reset_map (std_srvs/Trigger),
+//             pause_mapping (std_srvs/SetBool), restart_mapping_with_new_pose (alandr/RestartMappingWithNewPose).
+// tf used:    laser frame -> base_frame (~use_tf_scan_transformation), odom_frame -> base_frame (motion prior).
+// ~Params:    every SlamParams field under its own name (defaults and units in alandr/slam/hector_slam.h and
+//             doc/slam.md) plus base_frame (base_link), map_frame (map), odom_frame (odom), world_frame (world),
+//             scan_topic (scan), pub_map_odom_transform (true), pub_world_map_transform (true),
+//             use_tf_scan_transformation (true), use_tf_pose_start_estimate (false), scan_subscriber_queue_size (5),
+//             output_timing (false), advertise_map_service (true), map_pub_period (2.0 s), laser_z_min_value
+//             (-1.0 m), laser_z_max_value (1.0 m), tf_timeout (0.2 s), initial_pose ([x, y, yaw] in world, or
+//             {x, y, yaw}).
+#ifndef ALANDR_NODES_SLAM_NODE_H
+#define ALANDR_NODES_SLAM_NODE_H
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <message_filters/subscriber.h>
+#include <nav_msgs/GetMap.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <std_msgs/String.h>
+#include <std_srvs/SetBool.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/message_filter.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "alandr/RestartMappingWithNewPose.h"
+#include "alandr/common/throttle.h"
+#include "alandr/slam/hector_slam.h"
+
+namespace alandr
+{
+namespace nodes
+{
+struct SlamNodeParams
+{
+  std::string base_frame = "base_link";
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  std::string world_frame = "world";
+  std::string scan_topic = "scan";
+  bool pub_map_odom_transform = true;
+  bool pub_world_map_transform = true;
+  bool use_tf_scan_transformation = true;
+  bool use_tf_pose_start_estimate = false;
+  int scan_subscriber_queue_size = 5;
+  bool output_timing = false;
+  bool advertise_map_service = true;
+  double map_pub_period = 2.0;
+  double laser_z_min_value = -1.0;
+  double laser_z_max_value = 1.0;
+  double tf_timeout = 0.2;
+};
+
+class SlamNode
+{
+public:
+  /// Reads parameters from 'pnh' (private), sets up topics, services and tf. Throws std::invalid_argument on a bad
+  /// parameter (the message names it).
+  SlamNode(ros::NodeHandle& nh, ros::NodeHandle& pnh);
+
+  SlamNode(const SlamNode&) = delete;
+  SlamNode& operator=(const SlamNode&) = delete;
+
+private:
+  void readParams(ros::NodeHandle& pnh);
+  void scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan);
+  void scanDropped(const sensor_msgs::LaserScan::ConstPtr& scan, tf2_ros::filter_failure_reasons::FilterFailureReason);
+  void publishMap(const ros::TimerEvent&);
+  void fillMap(nav_msgs::OccupancyGrid& msg);
+  void publishPose(const ros::Time& stamp, const std::string& odom_child);
+  void restartAt(const Pose2D& pose, const std::string& why);
+  bool poseInMap(const geometry_msgs::PoseWithCovarianceStamped& msg, Pose2D& out);
+  void initialPoseCallback(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
+  void sysCommandCallback(const std_msgs::String::ConstPtr& msg);
+  bool mapService(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res);
+  bool resetService(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool pauseService(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
+  bool restartService(alandr::RestartMappingWithNewPose::Request& req,
+                      alandr::RestartMappingWithNewPose::Response& res);
+
+  SlamNodeParams node_params_;
+  slam::SlamParams slam_params_;
+  std::unique_ptr<slam::HectorSlam> slam_;
+  std::mutex mutex_;  ///< guards slam_ between the scan callback and services (single-threaded spinner: cheap)
+
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  tf2_ros::StaticTransformBroadcaster static_broadcaster_;
+  message_filters::Subscriber<sensor_msgs::LaserScan> scan_sub_;
+  std::unique_ptr<tf2_ros::MessageFilter<sensor_msgs::LaserScan>> scan_filter_;
+
+  ros::Publisher map_pub_, map_metadata_pub_, pose_pub_, pose_cov_pub_;
+  ros::Subscriber initial_pose_sub_, syscommand_sub_;
+  ros::ServiceServer map_srv_, reset_srv_, pause_srv_, restart_srv_;
+  ros::Timer map_timer_;
+
+  Throttle tf_warn_{5.0};
+  Throttle scan_warn_{5.0};
+  Throttle odom_warn_{10.0};
+  bool have_map_ = false;
+  bool odom_seen_ = false;
+  bool waiting_for_odom_ = true;  ///< the scan filter also waits for odom_frame until it proves absent
+  Pose2D T_odom_base_;
+  bool have_odom_pose_ = false;
+  int scans_ = 0;
+  double time_sum_ms_ = 0.0;
+};
+}  // namespace nodes
+}  // namespace alandr
+
+#endif  // ALANDR_NODES_SLAM_NODE_H

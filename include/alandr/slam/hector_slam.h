@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Hector-style SLAM processor (Kohlbrecher et al., SSRR 2011; hector_mapping's HectorSlamProcessor), ROS-free.
+// Per scan: (1) predict the pose from the odometry motion since the last scan (or keep the last pose without
+// odometry); (2) match the scan coarse to fine against the multi-resolution map, seeded by the prediction; (3) accept
+// the match unless it is degenerate or corrects the prediction by more than the configured limits, in which case the
+// prediction is kept (fall back to odometry) and the map is not updated; (4) update the map when the pose moved more
+// than map_update_distance_thresh / map_update_angle_thresh since the last map update (always for the first scan),
+// growing the map when end points come near its edge. Time jumping backwards by more than time_jump_reset_s (a
+// looping bag) resets the map and the pose. Results are returned, never printed.
+#ifndef ALANDR_SLAM_HECTOR_SLAM_H
+#define ALANDR_SLAM_HECTOR_SLAM_H
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "alandr/slam/multi_res_map.h"
+#include "alandr/slam/scan_filter.h"
+#include "alandr/slam/scan_matcher.h"
+
+namespace alandr
+{
+namespace slam
+{
+/// Parameters, named as hector_mapping's where hector has them. The node and slam_bench read the same names.
+struct SlamParams
+{
+  // Map (hector names)
+  double map_resolution = 0.05;             ///< m per cell of the finest level
+  int map_size = 2048;                      ///< cells per side of the initial map (hector: 1024)
+  double map_start_x = 0.5;                 ///< where the start pose lies in the map, as a fraction of its width
+  double map_start_y = 0.5;                 ///< ... and of its height
+  int map_multi_res_levels = 3;             ///< pyramid levels, each half the resolution of the one below
+  double update_factor_free = 0.4;          ///< hector's default
+  double update_factor_occupied = 0.9;      ///< hector's default
+  double map_update_distance_thresh = 0.4;  ///< m of travel between map updates
+  double map_update_angle_thresh = 0.9;     ///< rad of rotation between map updates
+  // Scan (hector names)
+  double laser_min_dist = 0.4;   ///< m
+  double laser_max_dist = 20.0;  ///< m (hector: 30; far points of sparse real logs are noise, not help)
+  // Extras (not in hector)
+  double logodds_clamp = 10.0;  ///< |log-odds| limit of a cell
+  /// Levels l >= this match on the smoothed occupied field (OccupancyGridParams::smooth_match_field), finer ones on
+  /// the raw probability as hector does; 0 = all smoothed, >= map_multi_res_levels = plain hector.
+  int match_smoothed_from_level = 1;
+  std::vector<int> match_iterations = {6, 4, 4};  ///< Gauss-Newton steps per level, finest first (hector: 5, 3, 3)
+  bool use_odometry_prior = true;                 ///< seed the match with the odometry motion since the last scan
+  double huber_delta = 1.0;                       ///< residual above which points are down-weighted (>= 1: off)
+  double prior_weight_trans = 30.0;        ///< pull of the match towards the odometry prediction, per m^2 (0: off)
+  double prior_weight_rot = 0.0;           ///< ... per rad^2
+  double match_max_correction_m = 1.0;     ///< a match moving the prediction farther is rejected (fallback to odometry)
+  double match_max_correction_rad = 0.25;  ///< ... or rotating it more
+  double match_min_score = 0.0;            ///< a match with a lower mean map value is rejected
+  double match_rotation_search = 0.18;     ///< rad: also try heading seeds up to +- this on the coarsest level (0: off)
+  double match_rotation_search_step = 0.087;   ///< rad between those seeds
+  double match_rotation_search_margin = 0.02;  ///< score a seed must gain over the odometry seed
+  int match_min_points = 10;                   ///< fewer usable scan points: no matching, prediction kept
+  bool map_grow = true;                        ///< grow the map when end points come within map_edge_margin of its edge
+  double map_edge_margin = 1.0;                ///< m
+  double time_jump_reset_s = 3.0;              ///< time stepping back by more than this resets SLAM
+  Pose2D initial_pose;                         ///< start pose of base_link in the map (x, y, yaw); map = world if known
+
+  /// Throws std::invalid_argument naming the parameter and value when a value is unusable.
+  void validate() const;
+};
+
+struct ScanInput
+{
+  double stamp = 0.0;                        ///< s
+  std::vector<Eigen::Vector2d> points_base;  ///< filtered end points in the base frame (see filterScan)
+  Pose2D laser_in_base;                      ///< for the free-space rays
+  bool has_odom = false;                     ///< odom_pose valid
+  Pose2D odom_pose;                          ///< base_link in odom at stamp
+};
+
+enum class UpdateStatus
+{
+  FIRST_SCAN,      ///< map initialised from this scan
+  MATCHED,         ///< matched and accepted
+  REJECTED_MATCH,  ///< match rejected, prediction kept
+  TOO_FEW_POINTS,  ///< not matched, prediction kept
+  PAUSED,          ///< mapping paused: matched against the frozen map, no map update
+  RESET_TIME_JUMP  ///< time jumped back: map and pose reset, this scan starts the new map
+};
+
+struct SlamUpdateResult
+{
+  UpdateStatus status = UpdateStatus::FIRST_SCAN;
+  Pose2D pose;                                               ///< base_link in map after this scan
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of pose (x, y, theta)
+  Pose2D prediction;                                         ///< seed used for matching
+  MatchResult match;                                         ///< finest-level result (when matched)
+  bool map_updated = false;
+  MapExtentEvent extent;  ///< map growth / edge information
+  std::string message;    ///< human-readable note for the caller's log, or empty
+};
+
+const char* toString(UpdateStatus status);
+
+class HectorSlam
+{
+public:
+  /// Throws std::invalid_argument (from SlamParams::validate) on bad parameters.
+  explicit HectorSlam(const SlamParams& params);
+
+  HectorSlam(const HectorSlam&) = delete;
+  HectorSlam& operator=(const HectorSlam&) = delete;
+
+  SlamUpdateResult update(const ScanInput& scan);
+
+  /// Clears the map; the next scan starts a new map at 'pose' (initial_pose when omitted).
+  void reset();
+  void reset(const Pose2D& pose);
+  /// While paused scans are still matched (the pose is tracked) but the map is frozen.
+  void setPaused(bool paused)
+  {
+    paused_ = paused;
+  }
+  bool paused() const
+  {
+    return paused_;
+  }
+
+  const Pose2D& pose() const
+  {
+    return pose_;
+  }
+  const Eigen::Matrix3d& covariance() const
+  {
+    return covariance_;
+  }
+  const MultiResMap& map() const
+  {
+    return *map_;
+  }
+  const SlamParams& params() const
+  {
+    return params_;
+  }
+  /// Number of map updates since the last reset.
+  int mapUpdates() const
+  {
+    return map_updates_;
+  }
+
+private:
+  grid::MapLimits initialLimits(const Pose2D& start) const;
+
+  SlamParams params_;
+  ScanMatcher matcher_;
+  std::unique_ptr<MultiResMap> map_;
+  Pose2D pose_;
+  Pose2D reset_pose_;
+  Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Identity();
+  Pose2D last_map_update_pose_;
+  bool have_scan_ = false;
+  bool have_odom_ = false;
+  Pose2D last_odom_;
+  double last_stamp_ = 0.0;
+  bool paused_ = false;
+  int map_updates_ = 0;
+};
+}  // namespace slam
+}  // namespace alandr
+
+#endif  // ALANDR_SLAM_HECTOR_SLAM_H

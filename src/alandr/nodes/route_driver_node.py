@@ -1,0 +1,89 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""route_driver: drives a fixed waypoint route for mapping runs (alandr.mapping.route_driver: turn, then drive).
+
+Publishes: cmd_vel (geometry_msgs/Twist) at ~rate_hz; ~done (std_msgs/Bool, latched) true when the route is finished.
+tf: ~frame -> ~base_frame (the SLAM pose, map -> odom -> base_link; never ground truth).
+Parameters: ~waypoints ([[x, y], ...] in ~frame, required), ~frame (map), ~base_frame (base_link), ~rate_hz (10),
+  ~start_delay (1.0 s of ROS time before moving, so SLAM has its first map), ~exit_when_done (false), and every
+  RouteDriverParams field (max_linear 0.25 m/s, min_linear 0.05, k_lin 0.8, max_angular 0.8 rad/s, k_turn 1.5,
+  k_heading 1.0, turn_tolerance 0.15 rad, goal_tolerance 0.08 m).
+"""
+import dataclasses
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Bool
+
+from alandr.mapping.route_driver import RouteDriver, RouteDriverParams, route_length
+
+
+def _yaw(q):
+    import math
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def main():
+    rospy.init_node('route_driver')
+    params = RouteDriverParams()
+    for f in dataclasses.fields(params):
+        setattr(params, f.name, float(rospy.get_param('~' + f.name, getattr(params, f.name))))
+    waypoints = rospy.get_param('~waypoints', None)
+    frame = rospy.get_param('~frame', 'map')
+    base = rospy.get_param('~base_frame', 'base_link')
+    rate_hz = float(rospy.get_param('~rate_hz', 10.0))
+    start_delay = float(rospy.get_param('~start_delay', 1.0))
+    exit_when_done = bool(rospy.get_param('~exit_when_done', False))
+    try:
+        driver = RouteDriver(waypoints or [], params)
+    except (ValueError, TypeError) as e:
+        rospy.logfatal('route_driver: ~waypoints: %s', e)
+        raise SystemExit(1)
+    buf = tf2_ros.Buffer()
+    tf2_ros.TransformListener(buf)
+    cmd_pub = rospy.Publisher('cmd_vel', Twist, queue_size=1)
+    done_pub = rospy.Publisher('~done', Bool, queue_size=1, latch=True)
+    done_pub.publish(Bool(False))
+    rate = rospy.Rate(rate_hz)
+    start = None
+    announced = False
+    while not rospy.is_shutdown():
+        try:
+            rate.sleep()
+        except rospy.ROSTimeMovedBackwardsException:
+            continue
+        except rospy.ROSInterruptException:
+            break
+        now = rospy.Time.now()
+        if start is None:
+            start = now
+        if (now - start).to_sec() < start_delay:
+            continue
+        try:
+            t = buf.lookup_transform(frame, base, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
+            rospy.logwarn_throttle(5.0, 'route_driver: no tf %s -> %s (%s): standing still' % (frame, base, e))
+            cmd_pub.publish(Twist())
+            continue
+        x, y = t.transform.translation.x, t.transform.translation.y
+        if not announced:
+            rospy.loginfo('route_driver: %d waypoints, %.1f m from (%.2f, %.2f)', len(driver.waypoints),
+                          route_length((x, y), driver.waypoints), x, y)
+            announced = True
+        v, w = driver.command(x, y, _yaw(t.transform.rotation))
+        cmd = Twist()
+        cmd.linear.x, cmd.angular.z = v, w
+        cmd_pub.publish(cmd)
+        if driver.done:
+            cmd_pub.publish(Twist())
+            done_pub.publish(Bool(True))
+            rospy.loginfo('route_driver: route done at (%.2f, %.2f)', x, y)
+            if exit_when_done:
+                break
+            while not rospy.is_shutdown():
+                try:
+                    rospy.sleep(1.0)
+                except rospy.ROSInterruptException:
+                    break
+                cmd_pub.publish(Twist())
+            break

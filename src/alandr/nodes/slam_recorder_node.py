@@ -1,0 +1,111 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""slam_recorder: records a mapping run and writes <~out_dir>/map.png, trajectory.png and trajectory.csv.
+
+Subscribes: ground_truth (nav_msgs/Odometry, world; evaluation only), ~done_topic (std_msgs/Bool, default
+  route_driver/done): when true (or at shutdown) the files are written; with ~exit_when_written (true) the node exits.
+tf: world -> ~base_frame (the SLAM pose through world -> map -> odom -> base_link) at each sampled ground-truth stamp.
+Service used: dynamic_map (nav_msgs/GetMap), every 10 s and at the end (the last one is written when SLAM is gone).
+Parameters: ~out_dir (required), ~world_frame (world), ~base_frame (base_link), ~sample_period (0.2 s).
+"""
+import math
+import os
+import threading
+
+import rospy
+import tf2_ros
+from nav_msgs.msg import Odometry
+from nav_msgs.srv import GetMap
+from std_msgs.msg import Bool
+
+from alandr.mapping.plots import save_map_png, save_trajectory_png
+
+
+def _yaw(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def main():
+    rospy.init_node('slam_recorder')
+    out_dir = rospy.get_param('~out_dir')
+    world = rospy.get_param('~world_frame', 'world')
+    base = rospy.get_param('~base_frame', 'base_link')
+    period = float(rospy.get_param('~sample_period', 0.2))
+    exit_when_written = bool(rospy.get_param('~exit_when_written', True))
+    os.makedirs(out_dir, exist_ok=True)
+    buf = tf2_ros.Buffer(rospy.Duration(120.0))
+    tf2_ros.TransformListener(buf)
+    lock = threading.Lock()
+    pending, slam, truth = [], [], []
+    state = {'last': None, 'done': False, 'written': False, 'grid': None, 'grid_t': None}
+
+    def fetch_map(timeout):
+        try:
+            rospy.wait_for_service('dynamic_map', timeout=timeout)
+            state['grid'] = rospy.ServiceProxy('dynamic_map', GetMap)().map
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logwarn_throttle(30.0, 'slam_recorder: no map from dynamic_map: %s' % e)
+
+    def on_truth(msg):
+        t = msg.header.stamp
+        if state['last'] is None or (t - state['last']).to_sec() >= period:
+            state['last'] = t
+            p = msg.pose.pose
+            with lock:
+                pending.append((t, (p.position.x, p.position.y, _yaw(p.orientation))))
+
+    def on_done(msg):
+        state['done'] = state['done'] or msg.data
+
+    def drain(final):
+        with lock:
+            batch = list(pending)
+            del pending[:]
+        for t, gt in batch:
+            try:
+                tr = buf.lookup_transform(world, base, t)
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+                if not final and (rospy.Time.now() - t).to_sec() < 2.0:
+                    with lock:
+                        pending.append((t, gt))
+                continue
+            slam.append((tr.transform.translation.x, tr.transform.translation.y, _yaw(tr.transform.rotation)))
+            truth.append(gt)
+
+    def write(fetch=True):
+        if state['written']:
+            return
+        state['written'] = True
+        drain(True)
+        with open(os.path.join(out_dir, 'trajectory.csv'), 'w') as f:
+            f.write('x,y,theta,gt_x,gt_y,gt_theta\n')
+            for s, g in zip(slam, truth):
+                f.write('%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n' % (s + g))
+        stats = save_trajectory_png(slam, truth, os.path.join(out_dir, 'trajectory.png'))
+        rospy.loginfo('slam_recorder: %s', stats)
+        if fetch:
+            fetch_map(5.0)
+        grid = state['grid']  # at shutdown (e.g. the simulator's duration ended): the last map fetched
+        if grid is not None:
+            import numpy as np
+            save_map_png(np.array(grid.data).reshape(grid.info.height, grid.info.width),
+                         os.path.join(out_dir, 'map.png'))
+        rospy.loginfo('slam_recorder: wrote map.png, trajectory.png, trajectory.csv to %s', out_dir)
+
+    rospy.Subscriber('ground_truth', Odometry, on_truth, queue_size=100)
+    rospy.Subscriber(rospy.get_param('~done_topic', 'route_driver/done'), Bool, on_done, queue_size=1)
+    rospy.on_shutdown(lambda: write(False))
+    while not rospy.is_shutdown():
+        try:
+            rospy.sleep(0.5)
+        except rospy.ROSInterruptException:
+            break
+        drain(False)
+        now = rospy.Time.now()
+        if state['grid_t'] is None or (now - state['grid_t']).to_sec() >= 10.0:
+            state['grid_t'] = now
+            fetch_map(0.5)
+        if state['done']:
+            rospy.sleep(1.0)
+            write()
+            if exit_when_written:
+                rospy.signal_shutdown('mapping run recorded')

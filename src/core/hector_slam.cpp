@@ -1,0 +1,237 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "alandr/slam/hector_slam.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace alandr
+{
+namespace slam
+{
+namespace
+{
+void require(bool ok, const std::string& name, double value, const std::string& rule)
+{
+  if (!ok)
+  {
+    std::ostringstream ss;
+    ss << "slam parameter " << name << " = " << value << ": " << rule;
+    throw std::invalid_argument(ss.str());
+  }
+}
+}  // namespace
+
+void SlamParams::validate() const
+{
+  require(map_resolution > 0.0 && std::isfinite(map_resolution), "map_resolution", map_resolution, "must be > 0");
+  require(map_size >= 16 && map_size <= 65536, "map_size", map_size, "must be in [16, 65536]");
+  require(map_start_x >= 0.0 && map_start_x <= 1.0, "map_start_x", map_start_x, "must be in [0, 1]");
+  require(map_start_y >= 0.0 && map_start_y <= 1.0, "map_start_y", map_start_y, "must be in [0, 1]");
+  require(map_multi_res_levels >= 1 && map_multi_res_levels <= 8, "map_multi_res_levels", map_multi_res_levels,
+          "must be in [1, 8]");
+  require(update_factor_free > 0.0 && update_factor_free < 0.5, "update_factor_free", update_factor_free,
+          "must be in (0, 0.5)");
+  require(update_factor_occupied > 0.5 && update_factor_occupied < 1.0, "update_factor_occupied",
+          update_factor_occupied, "must be in (0.5, 1)");
+  require(map_update_distance_thresh >= 0.0, "map_update_distance_thresh", map_update_distance_thresh, "must be >= 0");
+  require(map_update_angle_thresh >= 0.0, "map_update_angle_thresh", map_update_angle_thresh, "must be >= 0");
+  require(laser_min_dist >= 0.0, "laser_min_dist", laser_min_dist, "must be >= 0");
+  require(laser_max_dist > laser_min_dist, "laser_max_dist", laser_max_dist, "must be > laser_min_dist");
+  require(match_smoothed_from_level >= 0, "match_smoothed_from_level", match_smoothed_from_level, "must be >= 0");
+  require(logodds_clamp > 0.0, "logodds_clamp", logodds_clamp, "must be > 0");
+  require(!match_iterations.empty(), "match_iterations", 0, "needs at least one entry");
+  for (int it : match_iterations)
+  {
+    require(it >= 0 && it <= 1000, "match_iterations", it, "entries must be in [0, 1000]");
+  }
+  require(huber_delta > 0.0, "huber_delta", huber_delta, "must be > 0");
+  require(prior_weight_trans >= 0.0, "prior_weight_trans", prior_weight_trans, "must be >= 0");
+  require(prior_weight_rot >= 0.0, "prior_weight_rot", prior_weight_rot, "must be >= 0");
+  require(match_max_correction_m > 0.0, "match_max_correction_m", match_max_correction_m, "must be > 0");
+  require(match_max_correction_rad > 0.0, "match_max_correction_rad", match_max_correction_rad, "must be > 0");
+  require(match_rotation_search >= 0.0, "match_rotation_search", match_rotation_search, "must be >= 0");
+  require(match_rotation_search_step > 0.0, "match_rotation_search_step", match_rotation_search_step, "must be > 0");
+  require(map_edge_margin >= 0.0, "map_edge_margin", map_edge_margin, "must be >= 0");
+  require(time_jump_reset_s > 0.0, "time_jump_reset_s", time_jump_reset_s, "must be > 0");
+  require(std::isfinite(initial_pose.x) && std::isfinite(initial_pose.y) && std::isfinite(initial_pose.theta),
+          "initial_pose", initial_pose.x, "must be finite");
+}
+
+const char* toString(UpdateStatus status)
+{
+  switch (status)
+  {
+    case UpdateStatus::FIRST_SCAN:
+      return "first_scan";
+    case UpdateStatus::MATCHED:
+      return "matched";
+    case UpdateStatus::REJECTED_MATCH:
+      return "rejected_match";
+    case UpdateStatus::TOO_FEW_POINTS:
+      return "too_few_points";
+    case UpdateStatus::PAUSED:
+      return "paused";
+    case UpdateStatus::RESET_TIME_JUMP:
+      return "reset_time_jump";
+  }
+  return "unknown";
+}
+
+HectorSlam::HectorSlam(const SlamParams& params) : params_(params)
+{
+  params_.validate();
+  ScanMatcherParams mp;
+  mp.huber_delta = params_.huber_delta;
+  mp.prior_weight_trans = params_.prior_weight_trans;
+  mp.prior_weight_rot = params_.prior_weight_rot;
+  matcher_ = ScanMatcher(mp);
+  reset(params_.initial_pose);
+}
+
+grid::MapLimits HectorSlam::initialLimits(const Pose2D& start) const
+{
+  const double extent = params_.map_size * params_.map_resolution;
+  const double res = params_.map_resolution;
+  // Cell centres on multiples of the resolution in the map frame: a wall at a "round" coordinate (designed worlds,
+  // rooms measured in round units) then lies on a cell centre, not on a border where every hit of a straight wall
+  // falls into the cell beyond it and biases the map by half a cell.
+  auto snap = [res](double v) { return std::round(v / res) * res - 0.5 * res; };
+  const Eigen::Vector2d origin(snap(start.x - params_.map_start_x * extent),
+                               snap(start.y - params_.map_start_y * extent));
+  return grid::MapLimits(params_.map_resolution, origin, params_.map_size, params_.map_size);
+}
+
+void HectorSlam::reset()
+{
+  reset(params_.initial_pose);
+}
+
+void HectorSlam::reset(const Pose2D& pose)
+{
+  grid::OccupancyGridParams gp;
+  gp.update_factor_free = params_.update_factor_free;
+  gp.update_factor_occupied = params_.update_factor_occupied;
+  gp.logodds_clamp = params_.logodds_clamp;
+  map_ = std::make_unique<MultiResMap>(initialLimits(pose), params_.map_multi_res_levels, gp,
+                                       params_.match_smoothed_from_level);
+  pose_ = pose;
+  reset_pose_ = pose;
+  covariance_ = Eigen::Matrix3d::Identity() * 1e-6;
+  have_scan_ = false;
+  have_odom_ = false;
+  map_updates_ = 0;
+}
+
+SlamUpdateResult HectorSlam::update(const ScanInput& scan)
+{
+  SlamUpdateResult r;
+  if (have_scan_ && scan.stamp < last_stamp_ - params_.time_jump_reset_s)
+  {
+    std::ostringstream ss;
+    ss << "time jumped back by " << (last_stamp_ - scan.stamp) << " s (looping bag?): map and pose reset";
+    r.message = ss.str();
+    reset(reset_pose_);
+    r.status = UpdateStatus::RESET_TIME_JUMP;
+  }
+
+  // (1) prediction
+  Pose2D prediction = pose_;
+  if (have_scan_ && params_.use_odometry_prior && scan.has_odom && have_odom_)
+  {
+    prediction = compose(pose_, between(last_odom_, scan.odom_pose));
+  }
+  r.prediction = prediction;
+  if (scan.has_odom)
+  {
+    last_odom_ = scan.odom_pose;
+    have_odom_ = true;
+  }
+  last_stamp_ = scan.stamp;
+
+  bool accept_map_update = true;
+  if (!have_scan_)
+  {
+    if (r.status != UpdateStatus::RESET_TIME_JUMP)
+    {
+      r.status = UpdateStatus::FIRST_SCAN;
+    }
+    pose_ = prediction;
+  }
+  else if (static_cast<int>(scan.points_base.size()) < params_.match_min_points)
+  {
+    r.status = UpdateStatus::TOO_FEW_POINTS;
+    r.message = "only " + std::to_string(scan.points_base.size()) + " usable scan points: pose from odometry";
+    pose_ = prediction;
+    accept_map_update = false;
+  }
+  else
+  {
+    // (2) coarse-to-fine match
+    RotationSearch search;
+    search.range_rad = params_.match_rotation_search;
+    search.step_rad = params_.match_rotation_search_step;
+    search.score_margin = params_.match_rotation_search_margin;
+    r.match = map_->match(matcher_, scan.points_base, prediction, params_.match_iterations, prediction, search);
+    const Pose2D corr = between(prediction, r.match.pose);
+    const bool too_far = translationNorm(corr) > params_.match_max_correction_m ||
+                         std::abs(corr.theta) > params_.match_max_correction_rad;
+    // (3) accept or fall back
+    if (r.match.degenerate || too_far || r.match.score < params_.match_min_score)
+    {
+      r.status = UpdateStatus::REJECTED_MATCH;
+      std::ostringstream ss;
+      ss << "match rejected ("
+         << (r.match.degenerate ? "degenerate"
+             : too_far          ? "correction too large"
+                                : "low score")
+         << ", score " << r.match.score << "): pose from odometry";
+      r.message = ss.str();
+      pose_ = prediction;
+      accept_map_update = false;
+    }
+    else
+    {
+      r.status = paused_ ? UpdateStatus::PAUSED : UpdateStatus::MATCHED;
+      pose_ = r.match.pose;
+      covariance_ = r.match.covariance;
+    }
+  }
+
+  // (4) map update
+  const Pose2D moved = between(last_map_update_pose_, pose_);
+  const bool first = map_updates_ == 0;
+  const bool far_enough = translationNorm(moved) > params_.map_update_distance_thresh ||
+                          std::abs(moved.theta) > params_.map_update_angle_thresh;
+  if (!paused_ && (first || (accept_map_update && far_enough)))
+  {
+    r.extent = map_->integrate(scan.points_base, pose_, compose(pose_, scan.laser_in_base), params_.map_grow,
+                               params_.map_edge_margin);
+    r.map_updated = true;
+    last_map_update_pose_ = pose_;
+    ++map_updates_;
+    if (r.extent.grown)
+    {
+      std::ostringstream ss;
+      ss << "map grown to " << r.extent.limits.sizeX() << " x " << r.extent.limits.sizeY() << " cells, origin ("
+         << r.extent.limits.origin().x() << ", " << r.extent.limits.origin().y() << ")";
+      r.message += (r.message.empty() ? "" : "; ") + ss.str();
+    }
+    else if (r.extent.near_edge)
+    {
+      std::ostringstream ss;
+      ss << "robot near the map edge (map_grow false): " << r.extent.points_outside << " end points outside the map";
+      r.message += (r.message.empty() ? "" : "; ") + ss.str();
+    }
+  }
+  else
+  {
+    r.extent.limits = map_->finest().limits();
+  }
+  have_scan_ = true;
+  r.pose = pose_;
+  r.covariance = covariance_;
+  return r;
+}
+}  // namespace slam
+}  // namespace alandr

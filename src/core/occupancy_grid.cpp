@@ -1,0 +1,323 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "alandr/grid/occupancy_grid.h"
+
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <stdexcept>
+
+namespace alandr
+{
+namespace grid
+{
+namespace
+{
+constexpr int LUT_STEPS_PER_UNIT = 1000;
+constexpr float SAT_STEPS = 256.0f;
+constexpr float SAT_MAX = 8.0f;
+constexpr double SAT_GAIN = 3.0;  // a sparsely hit wall (S ~ 0.7) reads ~0.9, so residuals at the optimum are small
+
+float logit(double p)
+{
+  return static_cast<float>(std::log(p / (1.0 - p)));
+}
+}  // namespace
+
+template <typename T>
+T* HugePageAllocator<T>::allocate(size_t n)
+{
+  const size_t bytes = n * sizeof(T);
+  constexpr size_t HUGE_PAGE = 2u << 20;
+  void* p = nullptr;
+  if (bytes >= 2 * HUGE_PAGE)
+  {
+    if (posix_memalign(&p, HUGE_PAGE, (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE) != 0)
+    {
+      throw std::bad_alloc();
+    }
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+  }
+  else
+  {
+    p = std::malloc(bytes == 0 ? 1 : bytes);
+    if (!p)
+    {
+      throw std::bad_alloc();
+    }
+  }
+  return static_cast<T*>(p);
+}
+
+template <typename T>
+void HugePageAllocator<T>::deallocate(T* p, size_t) noexcept
+{
+  std::free(p);
+}
+
+template struct HugePageAllocator<Cell>;
+template struct HugePageAllocator<float>;
+
+OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams& params)
+    : limits_(limits), params_(params)
+{
+  if (!(params.update_factor_free > 0.0 && params.update_factor_free < 0.5))
+  {
+    throw std::invalid_argument("OccupancyGrid: update_factor_free " + std::to_string(params.update_factor_free) +
+                                " must be in (0, 0.5)");
+  }
+  if (!(params.update_factor_occupied > 0.5 && params.update_factor_occupied < 1.0))
+  {
+    throw std::invalid_argument("OccupancyGrid: update_factor_occupied " +
+                                std::to_string(params.update_factor_occupied) + " must be in (0.5, 1)");
+  }
+  if (!(params.logodds_clamp > 0.0))
+  {
+    throw std::invalid_argument("OccupancyGrid: logodds_clamp must be > 0");
+  }
+  l_free_ = logit(params.update_factor_free);
+  l_occ_ = logit(params.update_factor_occupied);
+  const size_t n = static_cast<size_t>(limits.sizeX()) * static_cast<size_t>(limits.sizeY());
+  cells_.assign(n, Cell());
+  match_.assign(n, params_.smooth_match_field ? 0.0f : 0.5f);
+  sat_lut_.resize(static_cast<size_t>(SAT_MAX * SAT_STEPS) + 1);
+  for (size_t k = 0; k < sat_lut_.size(); ++k)
+  {
+    sat_lut_[k] = static_cast<float>(1.0 - std::exp(-SAT_GAIN * static_cast<double>(k) / SAT_STEPS));
+  }
+  // Gaussian, sigma = 1 cell; sum over a straight line through the centre row = 1 so a wall reads about 1.
+  double line = 0.0;
+  for (int d = -2; d <= 2; ++d)
+  {
+    line += std::exp(-0.5 * d * d);
+  }
+  for (int dy = -2; dy <= 2; ++dy)
+  {
+    for (int dx = -2; dx <= 2; ++dx)
+    {
+      kernel_[dy + 2][dx + 2] = static_cast<float>(std::exp(-0.5 * (dx * dx + dy * dy)) / line);
+    }
+  }
+  lut_scale_ = static_cast<float>(LUT_STEPS_PER_UNIT);
+  const int half = static_cast<int>(std::ceil(params.logodds_clamp * LUT_STEPS_PER_UNIT));
+  lut_.resize(static_cast<size_t>(2 * half + 1));
+  for (int k = -half; k <= half; ++k)
+  {
+    const double l = static_cast<double>(k) / LUT_STEPS_PER_UNIT;
+    lut_[static_cast<size_t>(k + half)] = static_cast<float>(1.0 - 1.0 / (1.0 + std::exp(l)));
+  }
+}
+
+void OccupancyGrid::beginScan()
+{
+  scan_mark_ += 2;
+  if (scan_mark_ < 2)  // wrapped around after 2^31 scans
+  {
+    for (auto& c : cells_)
+    {
+      c.mark = 0;
+    }
+    scan_mark_ = 2;
+  }
+}
+
+void OccupancyGrid::setLogOdds(int index, Cell& cell, float l)
+{
+  const float c = static_cast<float>(params_.logodds_clamp);
+  l = std::min(c, std::max(-c, l));
+  const float old = cell.logodds;
+  cell.logodds = l;
+  if (!params_.smooth_match_field)
+  {
+    match_[static_cast<size_t>(index)] = probabilityOf(l);
+    return;
+  }
+  if (old > 0.0f || l > 0.0f)
+  {
+    const float delta =
+        std::max(0.0f, 2.0f * probabilityOf(l) - 1.0f) - std::max(0.0f, 2.0f * probabilityOf(old) - 1.0f);
+    if (delta != 0.0f)
+    {
+      splat(index, delta);
+    }
+  }
+}
+
+void OccupancyGrid::splat(int index, float delta)
+{
+  const int sx = limits_.sizeX(), sy = limits_.sizeY();
+  const int x = index % sx, y = index / sx;
+  const int sat_max = static_cast<int>(sat_lut_.size()) - 1;
+  for (int dy = -2; dy <= 2; ++dy)
+  {
+    const int yy = y + dy;
+    if (yy < 0 || yy >= sy)
+    {
+      continue;
+    }
+    for (int dx = -2; dx <= 2; ++dx)
+    {
+      const int xx = x + dx;
+      if (xx < 0 || xx >= sx)
+      {
+        continue;
+      }
+      const size_t i = static_cast<size_t>(yy * sx + xx);
+      Cell& n = cells_[i];
+      n.field_sum = std::max(0.0f, n.field_sum + delta * kernel_[dy + 2][dx + 2]);
+      match_[i] = sat_lut_[static_cast<size_t>(std::min(sat_max, static_cast<int>(n.field_sum * SAT_STEPS + 0.5f)))];
+    }
+  }
+}
+
+void OccupancyGrid::updateFree(int index)
+{
+  Cell& c = cells_[static_cast<size_t>(index)];
+  if ((c.mark | 1u) == (scan_mark_ | 1u))
+  {
+    return;  // already touched by this scan (free or end cell)
+  }
+  c.mark = scan_mark_;
+  setLogOdds(index, c, c.logodds + l_free_);
+}
+
+void OccupancyGrid::updateOccupied(int index)
+{
+  Cell& c = cells_[static_cast<size_t>(index)];
+  if (c.mark == (scan_mark_ | 1u))
+  {
+    return;
+  }
+  float l = c.logodds;
+  if (c.mark == scan_mark_)
+  {
+    l -= l_free_;  // an end cell overrides a free crossing of the same scan
+  }
+  c.mark = scan_mark_ | 1u;
+  setLogOdds(index, c, l + l_occ_);
+}
+
+void OccupancyGrid::integrateRay(const Eigen::Vector2d& from_map, const Eigen::Vector2d& to_map, bool hit)
+{
+  int x0 = static_cast<int>(std::floor(from_map.x()));
+  int y0 = static_cast<int>(std::floor(from_map.y()));
+  const int x1 = static_cast<int>(std::floor(to_map.x()));
+  const int y1 = static_cast<int>(std::floor(to_map.y()));
+  const int sx = limits_.sizeX(), sy = limits_.sizeY();
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
+  const int stepx = x0 < x1 ? 1 : -1, stepy = y0 < y1 ? 1 : -1;
+  // Both ends inside (the usual case, the map grows ahead of the scan): no bounds test per cell.
+  const bool inside = x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy && x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy;
+  const float clamp = static_cast<float>(params_.logodds_clamp);
+  const int half = static_cast<int>(lut_.size() / 2);
+  const int lut_max = static_cast<int>(lut_.size()) - 1;
+  const float* lut = lut_.data();
+  const uint32_t mark = scan_mark_;
+  const bool smooth = params_.smooth_match_field;
+  Cell* cells = cells_.data();
+  float* match = match_.data();
+  int err = dx + dy;
+  // Bresenham: visits every cell from the sensor cell up to, excluding, the end cell.
+  while (!(x0 == x1 && y0 == y1))
+  {
+    if (inside || (x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy))
+    {
+      Cell& c = cells[y0 * sx + x0];
+      if ((c.mark | 1u) != (mark | 1u))
+      {
+        // Free update inlined: this loop is the map update's hot spot.
+        c.mark = mark;
+        const float l = std::max(-clamp, c.logodds + l_free_);
+        if (smooth)
+        {
+          if (c.logodds > 0.0f)
+          {
+            setLogOdds(y0 * sx + x0, c, l);  // the occupied part changes: update the matching field
+          }
+          else
+          {
+            c.logodds = l;
+          }
+        }
+        else
+        {
+          c.logodds = l;
+          const int k = static_cast<int>(l * lut_scale_ + (l >= 0.0f ? 0.5f : -0.5f)) + half;
+          match[y0 * sx + x0] = lut[std::min(lut_max, std::max(0, k))];
+        }
+      }
+    }
+    const int e2 = 2 * err;
+    if (e2 >= dy)
+    {
+      err += dy;
+      x0 += stepx;
+    }
+    if (e2 <= dx)
+    {
+      err += dx;
+      y0 += stepy;
+    }
+  }
+  if (x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy)
+  {
+    if (hit)
+    {
+      updateOccupied(y1 * sx + x1);
+    }
+    else
+    {
+      updateFree(y1 * sx + x1);
+    }
+  }
+}
+
+std::vector<int8_t> OccupancyGrid::toOccupancyValues(double occupied_threshold) const
+{
+  std::vector<int8_t> out(cells_.size(), -1);
+  for (size_t i = 0; i < cells_.size(); ++i)
+  {
+    if (cells_[i].logodds == 0.0f)
+    {
+      continue;
+    }
+    out[i] = probabilityOf(cells_[i].logodds) > occupied_threshold ? 100 : 0;
+  }
+  return out;
+}
+
+void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_top)
+{
+  if (add_left < 0 || add_bottom < 0 || add_right < 0 || add_top < 0)
+  {
+    throw std::invalid_argument("OccupancyGrid::grow: negative growth");
+  }
+  const int old_x = limits_.sizeX(), old_y = limits_.sizeY();
+  const int nx = old_x + add_left + add_right, ny = old_y + add_bottom + add_top;
+  const Eigen::Vector2d origin = limits_.origin() - Eigen::Vector2d(add_left, add_bottom) * limits_.resolution();
+  const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
+  std::vector<Cell, HugePageAllocator<Cell>> grown(n);
+  std::vector<float, HugePageAllocator<float>> grown_match(n, params_.smooth_match_field ? 0.0f : 0.5f);
+  for (int y = 0; y < old_y; ++y)
+  {
+    std::copy(cells_.begin() + static_cast<long>(y) * old_x, cells_.begin() + static_cast<long>(y + 1) * old_x,
+              grown.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
+    std::copy(match_.begin() + static_cast<long>(y) * old_x, match_.begin() + static_cast<long>(y + 1) * old_x,
+              grown_match.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
+  }
+  limits_ = MapLimits(limits_.resolution(), origin, nx, ny);
+  match_.swap(grown_match);
+  cells_.swap(grown);
+}
+
+void OccupancyGrid::clear()
+{
+  std::fill(cells_.begin(), cells_.end(), Cell());
+  std::fill(match_.begin(), match_.end(), params_.smooth_match_field ? 0.0f : 0.5f);
+}
+}  // namespace grid
+}  // namespace alandr

@@ -1,0 +1,196 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "alandr/slam/scan_matcher.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace alandr
+{
+namespace slam
+{
+MapSample interpolate(const grid::OccupancyGrid& grid, const Eigen::Vector2d& p_map)
+{
+  MapSample s;
+  const double u = p_map.x() - 0.5, v = p_map.y() - 0.5;
+  const double fu = std::floor(u), fv = std::floor(v);
+  const int x0 = static_cast<int>(fu), y0 = static_cast<int>(fv);
+  const int sx = grid.limits().sizeX(), sy = grid.limits().sizeY();
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= sx || y0 + 1 >= sy)
+  {
+    return s;
+  }
+  const float* p = grid.matchValues() + static_cast<size_t>(y0) * static_cast<size_t>(sx) + x0;
+  const double m00 = p[0], m10 = p[1], m01 = p[sx], m11 = p[sx + 1];
+  const double a = u - fu, b = v - fv;
+  // Eq. 6-7 of Kohlbrecher et al.: value and partial derivatives of the bilinear patch.
+  // Kept in step with the inlined copy in ScanMatcher::match (the gtest compares both with finite differences).
+  s.value = b * (a * m11 + (1 - a) * m01) + (1 - b) * (a * m10 + (1 - a) * m00);
+  s.gradient.x() = b * (m11 - m01) + (1 - b) * (m10 - m00);
+  s.gradient.y() = a * (m11 - m10) + (1 - a) * (m01 - m00);
+  return s;
+}
+
+Eigen::Matrix3d covarianceFromHessian(const Eigen::Matrix3d& hessian, double residual_variance)
+{
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (hessian + hessian.transpose()));
+  Eigen::Vector3d ev = es.eigenvalues();
+  const double floor_value = std::max(1e-12, 1e-9 * ev.maxCoeff());
+  for (int i = 0; i < 3; ++i)
+  {
+    ev[i] = std::max(ev[i], floor_value);
+  }
+  const double s2 = std::max(residual_variance, 1e-6);
+  return es.eigenvectors() * (s2 * ev.cwiseInverse()).asDiagonal() * es.eigenvectors().transpose();
+}
+
+namespace
+{
+struct Evaluation
+{
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  double cost = 0.0;
+  double score = 0.0;
+  double sum_r2 = 0.0;
+  int used = 0;
+};
+}  // namespace
+
+MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& points_base,
+                               const Pose2D& seed, int iterations, const Pose2D& prior) const
+{
+  MatchResult r;
+  r.pose = seed;
+  const double res = grid.limits().resolution();
+  const Eigen::Vector2d origin = grid.limits().origin();
+  const double huber = params_.huber_delta;
+  const double max_step = params_.max_step_trans_m;
+  const bool use_prior = params_.prior_weight_trans > 0.0 || params_.prior_weight_rot > 0.0;
+  const Eigen::Vector3d wp(params_.prior_weight_trans, params_.prior_weight_trans, params_.prior_weight_rot);
+
+  const float* cells = grid.matchValues();
+  const int sx = grid.limits().sizeX(), sy = grid.limits().sizeY();
+  const double inv_res = 1.0 / res;
+
+  auto evaluate = [&](const Pose2D& pose)
+  {
+    Evaluation e;
+    const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+    // Hot loop: bilinear interpolation inlined and the 6 distinct Hessian entries accumulated by hand.
+    double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0, g0 = 0, g1 = 0, g2 = 0;
+    double score = 0.0, cost = 0.0, sum_r2 = 0.0;
+    int used = 0;
+    const double ox = (pose.x - origin.x()) * inv_res - 0.5, oy = (pose.y - origin.y()) * inv_res - 0.5;
+    for (const auto& sp : points_base)
+    {
+      const double rx = c * sp.x() - s * sp.y(), ry = s * sp.x() + c * sp.y();  // rotated point (m)
+      const double u = ox + rx * inv_res, v = oy + ry * inv_res;                // cell coords, centre-based
+      const double fu = std::floor(u), fv = std::floor(v);
+      const int x0 = static_cast<int>(fu), y0 = static_cast<int>(fv);
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= sx || y0 + 1 >= sy)
+      {
+        score += 0.5;
+        continue;
+      }
+      const float* p = cells + static_cast<size_t>(y0) * static_cast<size_t>(sx) + x0;
+      const double m00 = p[0], m10 = p[1], m01 = p[sx], m11 = p[sx + 1];
+      const double a = u - fu, b = v - fv;
+      const double value = b * (a * m11 + (1 - a) * m01) + (1 - b) * (a * m10 + (1 - a) * m00);
+      const double dmx = b * (m11 - m01) + (1 - b) * (m10 - m00);
+      const double dmy = a * (m11 - m10) + (1 - a) * (m01 - m00);
+      score += value;
+      if (dmx == 0.0 && dmy == 0.0)
+      {
+        continue;  // no information (a flat region)
+      }
+      ++used;
+      const double resid = 1.0 - value;
+      const double w = (huber < 1.0 && std::abs(resid) > huber) ? huber / std::abs(resid) : 1.0;
+      sum_r2 += resid * resid;
+      cost += w * resid * resid;
+      const double gx = dmx * inv_res, gy = dmy * inv_res;  // per metre
+      // Eq. 13: dS/dtheta = (-sin(th) sx - cos(th) sy, cos(th) sx - sin(th) sy) = (-ry, rx)
+      const double jt = -gx * ry + gy * rx;
+      const double wgx = w * gx, wgy = w * gy, wjt = w * jt;
+      h00 += wgx * gx;
+      h01 += wgx * gy;
+      h02 += wgx * jt;
+      h11 += wgy * gy;
+      h12 += wgy * jt;
+      h22 += wjt * jt;
+      g0 += wgx * resid;
+      g1 += wgy * resid;
+      g2 += wjt * resid;
+    }
+    e.H << h00, h01, h02, h01, h11, h12, h02, h12, h22;
+    e.g << g0, g1, g2;
+    e.cost = cost;
+    e.sum_r2 = sum_r2;
+    e.used = used;
+    e.score = points_base.empty() ? 0.0 : score / static_cast<double>(points_base.size());
+    if (use_prior)
+    {
+      const Eigen::Vector3d d(prior.x - pose.x, prior.y - pose.y, angleDiff(prior.theta, pose.theta));
+      e.H += wp.asDiagonal();
+      e.g += wp.cwiseProduct(d);
+      e.cost += d.dot(wp.cwiseProduct(d));
+    }
+    return e;
+  };
+
+  Evaluation cur = evaluate(r.pose);
+  double lambda = 0.0;  // Levenberg-Marquardt damping: 0 = plain Gauss-Newton (hector); raised when a step fails
+  for (int it = 0; it < iterations; ++it)
+  {
+    if (cur.used == 0)
+    {
+      break;  // nothing to match against
+    }
+    Eigen::Matrix3d A = cur.H;
+    A.diagonal() *= 1.0 + lambda;
+    // A tiny ridge keeps an unobservable direction (e.g. rotation about a single point) from blocking the others.
+    A.diagonal().array() += 1e-9 * (1.0 + cur.H.diagonal().maxCoeff());
+    Eigen::Vector3d d = A.ldlt().solve(cur.g);
+    if (!d.allFinite())
+    {
+      r.degenerate = true;
+      break;
+    }
+    const double tn = std::hypot(d.x(), d.y());
+    if (tn > max_step)
+    {
+      d *= max_step / tn;
+    }
+    const Pose2D trial(r.pose.x + d.x(), r.pose.y + d.y(), normalizeAngle(r.pose.theta + d.z()));
+    Evaluation next = evaluate(trial);
+    ++r.iterations;
+    const bool small =
+        std::hypot(d.x(), d.y()) < params_.min_step_trans_m && std::abs(d.z()) < params_.min_step_rot_rad;
+    if (next.cost <= cur.cost || next.used > cur.used + cur.used / 4)
+    {
+      r.pose = trial;
+      cur = next;
+      lambda = lambda < 1e-3 ? 0.0 : lambda * 0.25;
+    }
+    else
+    {
+      lambda = lambda == 0.0 ? 0.1 : lambda * 4.0;  // overshoot (GN with residuals at the optimum): damp and retry
+    }
+    if (small)
+    {
+      r.converged = true;
+      break;
+    }
+  }
+  r.hessian = cur.H;
+  r.score = cur.score;
+  r.points = cur.used;
+  if (cur.used < 3)
+  {
+    r.degenerate = true;
+  }
+  r.covariance = covarianceFromHessian(r.hessian, cur.used > 3 ? cur.sum_r2 / (cur.used - 3) : 1.0);
+  return r;
+}
+}  // namespace slam
+}  // namespace alandr

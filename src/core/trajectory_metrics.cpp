@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "alandr/eval/trajectory_metrics.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace alandr
+{
+namespace eval
+{
+namespace
+{
+void meanStd(const std::vector<double>& v, double& mean, double& stddev)
+{
+  mean = 0.0;
+  stddev = 0.0;
+  if (v.empty())
+  {
+    return;
+  }
+  for (double x : v)
+  {
+    mean += x;
+  }
+  mean /= static_cast<double>(v.size());
+  for (double x : v)
+  {
+    stddev += (x - mean) * (x - mean);
+  }
+  stddev = std::sqrt(stddev / static_cast<double>(v.size()));
+}
+}  // namespace
+
+Pose2D alignRigid2D(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference)
+{
+  if (estimate.size() != reference.size())
+  {
+    throw std::invalid_argument("alignRigid2D: estimate has " + std::to_string(estimate.size()) + " poses, reference " +
+                                std::to_string(reference.size()));
+  }
+  const size_t n = estimate.size();
+  if (n == 0)
+  {
+    return Pose2D();
+  }
+  Eigen::Vector2d me(0, 0), mr(0, 0);
+  for (size_t i = 0; i < n; ++i)
+  {
+    me += Eigen::Vector2d(estimate[i].x, estimate[i].y);
+    mr += Eigen::Vector2d(reference[i].x, reference[i].y);
+  }
+  me /= static_cast<double>(n);
+  mr /= static_cast<double>(n);
+  // 2-D Horn: theta = atan2(sum cross, sum dot) of the centred point pairs.
+  double sdot = 0.0, scross = 0.0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    const Eigen::Vector2d e = Eigen::Vector2d(estimate[i].x, estimate[i].y) - me;
+    const Eigen::Vector2d r = Eigen::Vector2d(reference[i].x, reference[i].y) - mr;
+    sdot += e.dot(r);
+    scross += e.x() * r.y() - e.y() * r.x();
+  }
+  const double theta = (n < 2 || (sdot == 0.0 && scross == 0.0)) ? 0.0 : std::atan2(scross, sdot);
+  const double c = std::cos(theta), s = std::sin(theta);
+  const Eigen::Vector2d t = mr - Eigen::Vector2d(c * me.x() - s * me.y(), s * me.x() + c * me.y());
+  return Pose2D(t.x(), t.y(), theta);
+}
+
+TrajectoryErrors evaluateTrajectory(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference,
+                                    const MetricsParams& params)
+{
+  if (estimate.size() != reference.size())
+  {
+    throw std::invalid_argument("evaluateTrajectory: estimate has " + std::to_string(estimate.size()) +
+                                " poses, reference " + std::to_string(reference.size()));
+  }
+  TrajectoryErrors out;
+  const size_t n = estimate.size();
+  out.poses = static_cast<int>(n);
+  if (n == 0)
+  {
+    return out;
+  }
+  out.alignment = alignRigid2D(estimate, reference);
+  double sq = 0.0, sq_raw = 0.0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    const Pose2D a = compose(out.alignment, estimate[i]);
+    sq += std::pow(a.x - reference[i].x, 2) + std::pow(a.y - reference[i].y, 2);
+    sq_raw += std::pow(estimate[i].x - reference[i].x, 2) + std::pow(estimate[i].y - reference[i].y, 2);
+  }
+  out.ate_rmse_m = std::sqrt(sq / static_cast<double>(n));
+  out.ate_unaligned_rmse_m = std::sqrt(sq_raw / static_cast<double>(n));
+
+  // RPE over ~rpe_distance_m of reference travel.
+  std::vector<double> travel(n, 0.0);
+  for (size_t i = 1; i < n; ++i)
+  {
+    travel[i] = travel[i - 1] + std::hypot(reference[i].x - reference[i - 1].x, reference[i].y - reference[i - 1].y);
+  }
+  std::vector<double> et, er;
+  size_t j = 0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (j <= i)
+    {
+      j = i + 1;
+    }
+    while (j < n && travel[j] - travel[i] < params.rpe_distance_m)
+    {
+      ++j;
+    }
+    if (j >= n)
+    {
+      break;
+    }
+    const Pose2D err = between(between(reference[i], reference[j]), between(estimate[i], estimate[j]));
+    et.push_back(translationNorm(err));
+    er.push_back(std::abs(rad2deg(err.theta)));
+  }
+  out.rpe_pairs = static_cast<int>(et.size());
+  meanStd(et, out.rpe_trans_mean_m, out.rpe_trans_std_m);
+  meanStd(er, out.rpe_rot_mean_deg, out.rpe_rot_std_deg);
+
+  for (size_t k = 0; k + 1 < n; ++k)
+  {
+    const Pose2D err = between(between(reference[k], reference[k + 1]), between(estimate[k], estimate[k + 1]));
+    if (translationNorm(err) > params.lost_trans_m || std::abs(rad2deg(err.theta)) > params.lost_rot_deg)
+    {
+      ++out.off_pairs;
+    }
+  }
+  out.off_fraction = n > 1 ? static_cast<double>(out.off_pairs) / static_cast<double>(n - 1) : 0.0;
+  out.lost = out.off_fraction > params.lost_fraction;
+  return out;
+}
+}  // namespace eval
+}  // namespace alandr

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Grid geometry (cell centres, borders, out of range), log-odds update counts, once-per-scan rule, growth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alandr/grid/occupancy_grid.h"
+#include "alandr/slam/multi_res_map.h"
+
+using alandr::grid::MapLimits;
+using alandr::grid::OccupancyGrid;
+using alandr::grid::OccupancyGridParams;
+
+TEST(MapLimits, WorldToCellAtCentresAndBorders)
+{
+  const MapLimits lim(0.5, Eigen::Vector2d(-1.0, 2.0), 4, 3);
+  EXPECT_EQ(lim.cellIndex(Eigen::Vector2d(-1.0, 2.0)), Eigen::Vector2i(0, 0)) << "lower-left corner is in cell 0";
+  EXPECT_EQ(lim.cellIndex(Eigen::Vector2d(-1.0 + 0.4999, 2.0 + 0.4999)), Eigen::Vector2i(0, 0));
+  EXPECT_EQ(lim.cellIndex(Eigen::Vector2d(-0.5, 2.5)), Eigen::Vector2i(1, 1)) << "a border belongs to the upper cell";
+  EXPECT_TRUE(lim.cellCenter(Eigen::Vector2i(0, 0)).isApprox(Eigen::Vector2d(-0.75, 2.25)));
+  EXPECT_TRUE(lim.cellCenter(Eigen::Vector2i(3, 2)).isApprox(Eigen::Vector2d(0.75, 3.25)));
+  EXPECT_EQ(lim.cellIndex(lim.cellCenter(Eigen::Vector2i(2, 1))), Eigen::Vector2i(2, 1));
+  EXPECT_TRUE(lim.contains(Eigen::Vector2i(3, 2)));
+  EXPECT_FALSE(lim.contains(Eigen::Vector2i(4, 2)));
+  EXPECT_FALSE(lim.contains(lim.cellIndex(Eigen::Vector2d(-1.0001, 2.1))));
+  EXPECT_FALSE(lim.contains(lim.cellIndex(Eigen::Vector2d(1.0, 2.1)))) << "max border is outside";
+  EXPECT_TRUE(lim.worldToMap(lim.mapToWorld(Eigen::Vector2d(1.25, 0.75))).isApprox(Eigen::Vector2d(1.25, 0.75)));
+  EXPECT_THROW(MapLimits(0.0, Eigen::Vector2d(0, 0), 4, 4), std::invalid_argument);
+  EXPECT_THROW(MapLimits(0.1, Eigen::Vector2d(0, 0), 0, 4), std::invalid_argument);
+}
+
+TEST(OccupancyGrid, LogOddsUpdateCountsUseHectorFactors)
+{
+  OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 10, 10), OccupancyGridParams());
+  const double l_free = std::log(0.4 / 0.6), l_occ = std::log(0.9 / 0.1);
+  EXPECT_FALSE(g.isKnown(3, 3));
+  EXPECT_FLOAT_EQ(g.probability(3, 3), 0.5f);
+  for (int k = 1; k <= 3; ++k)
+  {
+    g.beginScan();
+    g.updateOccupied(g.index(3, 3));
+    g.updateFree(g.index(4, 4));
+    EXPECT_NEAR(g.logOdds(3, 3), k * l_occ, 1e-5) << "after " << k << " hits";
+    EXPECT_NEAR(g.logOdds(4, 4), k * l_free, 1e-5) << "after " << k << " misses";
+  }
+  EXPECT_GT(g.probability(3, 3), 0.99f);
+  EXPECT_LT(g.probability(4, 4), 0.3f);
+  // Once per scan: a second free update in the same scan does nothing; an end cell overrides a free crossing.
+  g.beginScan();
+  g.updateFree(g.index(5, 5));
+  g.updateFree(g.index(5, 5));
+  EXPECT_NEAR(g.logOdds(5, 5), l_free, 1e-5);
+  g.updateOccupied(g.index(5, 5));
+  EXPECT_NEAR(g.logOdds(5, 5), l_occ, 1e-5) << "end cell replaces the free update of the same scan";
+  g.updateFree(g.index(5, 5));
+  EXPECT_NEAR(g.logOdds(5, 5), l_occ, 1e-5) << "no free update after the end cell in the same scan";
+}
+
+TEST(OccupancyGrid, ClampBoundsLogOdds)
+{
+  OccupancyGridParams p;
+  p.logodds_clamp = 3.0;
+  OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 4, 4), p);
+  for (int k = 0; k < 10; ++k)
+  {
+    g.beginScan();
+    g.updateOccupied(g.index(1, 1));
+  }
+  EXPECT_NEAR(g.logOdds(1, 1), 3.0, 1e-6);
+}
+
+TEST(OccupancyGrid, RayMarksCrossedCellsFreeAndEndCellOccupied)
+{
+  OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 20, 5), OccupancyGridParams());
+  g.beginScan();
+  g.integrateRay(Eigen::Vector2d(0.5, 2.5), Eigen::Vector2d(10.5, 2.5), true);
+  for (int x = 0; x < 10; ++x)
+  {
+    EXPECT_LT(g.logOdds(x, 2), 0.0f) << "cell " << x;
+  }
+  EXPECT_GT(g.logOdds(10, 2), 0.0f);
+  EXPECT_FALSE(g.isKnown(11, 2));
+  EXPECT_FALSE(g.isKnown(5, 3));
+  // A ray leaving the grid is clipped without crashing.
+  g.beginScan();
+  g.integrateRay(Eigen::Vector2d(15.5, 2.5), Eigen::Vector2d(40.5, 2.5), true);
+  EXPECT_LT(g.logOdds(19, 2), 0.0f);
+  const auto v = g.toOccupancyValues();
+  EXPECT_EQ(v[static_cast<size_t>(g.index(10, 2))], 100);
+  EXPECT_EQ(v[static_cast<size_t>(g.index(3, 2))], 0);
+  EXPECT_EQ(v[static_cast<size_t>(g.index(3, 0))], -1);
+}
+
+TEST(OccupancyGrid, GrowKeepsContentsInPlace)
+{
+  OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 10, 10), OccupancyGridParams());
+  g.beginScan();
+  g.updateOccupied(g.index(2, 3));
+  const Eigen::Vector2d p = g.limits().cellCenter(Eigen::Vector2i(2, 3));
+  g.grow(4, 2, 1, 3);
+  EXPECT_EQ(g.limits().sizeX(), 15);
+  EXPECT_EQ(g.limits().sizeY(), 15);
+  const Eigen::Vector2i c = g.limits().cellIndex(p);
+  EXPECT_EQ(c, Eigen::Vector2i(6, 5));
+  EXPECT_GT(g.logOdds(c.x(), c.y()), 0.0f);
+  EXPECT_NEAR(g.limits().origin().x(), -0.4, 1e-12);
+  EXPECT_NEAR(g.limits().origin().y(), -0.2, 1e-12);
+}
+
+TEST(MultiResMap, LevelsHalveResolutionAndGrowTogether)
+{
+  alandr::slam::MultiResMap m(MapLimits(0.05, Eigen::Vector2d(-1, -1), 40, 40), 3, OccupancyGridParams());
+  ASSERT_EQ(m.levels(), 3);
+  EXPECT_NEAR(m.level(1).limits().resolution(), 0.1, 1e-12);
+  EXPECT_NEAR(m.level(2).limits().resolution(), 0.2, 1e-12);
+  EXPECT_EQ(m.level(2).limits().sizeX(), 10);
+  // End points 3 m away: the map must grow (with margin) and keep its levels aligned.
+  const std::vector<Eigen::Vector2d> pts = {Eigen::Vector2d(3.0, 0.0), Eigen::Vector2d(0.0, -2.5)};
+  const auto ev = m.integrate(pts, alandr::Pose2D(), alandr::Pose2D(), true, 0.5);
+  EXPECT_TRUE(ev.grown);
+  EXPECT_EQ(ev.points_outside, 0);
+  for (int l = 0; l < 3; ++l)
+  {
+    const auto& lim = m.level(l).limits();
+    EXPECT_TRUE(lim.origin().isApprox(m.finest().limits().origin())) << "level " << l;
+    EXPECT_NEAR(lim.sizeX() * lim.resolution(), m.finest().limits().sizeX() * 0.05, 1e-9) << "level " << l;
+    EXPECT_GT(
+        m.level(l).logOdds(lim.cellIndex(Eigen::Vector2d(3.0, 0.0)).x(), lim.cellIndex(Eigen::Vector2d(3.0, 0.0)).y()),
+        0.0f);
+  }
+  // Without growth: reported, not silent.
+  alandr::slam::MultiResMap fixed(MapLimits(0.05, Eigen::Vector2d(-1, -1), 40, 40), 2, OccupancyGridParams());
+  const auto ev2 = fixed.integrate(pts, alandr::Pose2D(), alandr::Pose2D(), false, 0.5);
+  EXPECT_FALSE(ev2.grown);
+  EXPECT_TRUE(ev2.near_edge);
+  EXPECT_EQ(ev2.points_outside, 2);
+}

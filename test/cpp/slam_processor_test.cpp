@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// HectorSlam processor: tracking with noisy odometry in a synthetic room, the initial pose, map update thresholds,
+// pause, too few points, time jumping back (reset) versus small backsteps (kept), map growth reported, bad params.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "alandr/slam/hector_slam.h"
+#include "alandr/slam/slam_params_io.h"
+#include "slam_test_world.h"
+
+using alandr::Pose2D;
+using alandr::slam::HectorSlam;
+using alandr::slam::ScanInput;
+using alandr::slam::SlamParams;
+using alandr::slam::UpdateStatus;
+
+namespace
+{
+SlamParams smallParams()
+{
+  // The dense-scan setup of config/slam.yaml (360 beams at 10 Hz here): hector's raw-probability matching.
+  SlamParams p;
+  p.map_size = 256;
+  p.match_smoothed_from_level = 3;
+  p.match_iterations = {10, 10, 10};
+  p.match_rotation_search = 0.0;
+  p.prior_weight_trans = 100.0;
+  p.map_update_distance_thresh = 0.1;
+  p.map_update_angle_thresh = 0.1;
+  return p;
+}
+
+ScanInput scanAt(const Pose2D& truth, const Pose2D& odom, double t)
+{
+  ScanInput in;
+  in.stamp = t;
+  in.points_base = alandr_test::simulateScan(alandr_test::roomWorld(), truth);
+  in.has_odom = true;
+  in.odom_pose = odom;
+  return in;
+}
+}  // namespace
+
+TEST(HectorSlam, TracksARouteWithNoisyOdometryFromANonZeroYawStart)
+{
+  SlamParams p = smallParams();
+  const Pose2D start(-3.5123, -3.0377, 0.6);
+  p.initial_pose = start;
+  HectorSlam slam(p);
+  std::mt19937 rng(42);
+  std::normal_distribution<double> n_t(0.0, 0.005), n_r(0.0, 0.005);
+  Pose2D truth = start, odom(10.0, -4.0, 2.0);  // odom frame unrelated to the map frame
+  double max_err = 0.0, max_rot = 0.0, first_err = 0.0, sq = 0.0;
+  const Pose2D step(0.05, 0.0, 0.02);
+  for (int k = 0; k < 150; ++k)
+  {
+    const auto r = slam.update(scanAt(truth, odom, 0.1 * k));
+    const double e = std::hypot(r.pose.x - truth.x, r.pose.y - truth.y);
+    sq += e * e;
+    // The first scans match against a map made of one or two scans; judge the steady state separately.
+    (k < 5 ? first_err : max_err) = std::max(k < 5 ? first_err : max_err, e);
+    max_rot = std::max(max_rot, std::abs(alandr::angleDiff(r.pose.theta, truth.theta)));
+    truth = compose(truth, step);
+    odom = compose(odom, Pose2D(step.x * 1.05 + n_t(rng), n_t(rng), step.theta + n_r(rng)));  // 5 % scale error
+  }
+  EXPECT_LT(first_err, 0.08) << "position error in the first five scans";
+  EXPECT_LT(max_err, 0.07) << "position error along the route after five scans";
+  EXPECT_LT(std::sqrt(sq / 150.0), 0.03) << "RMS position error";
+  EXPECT_LT(max_rot, alandr::deg2rad(1.0)) << "heading error along the route";
+  EXPECT_GT(slam.mapUpdates(), 10);
+}
+
+TEST(HectorSlam, MapUpdatesOnlyAfterThresholds)
+{
+  SlamParams p = smallParams();
+  p.map_update_distance_thresh = 0.4;
+  p.map_update_angle_thresh = 0.9;
+  HectorSlam slam(p);
+  Pose2D truth(0, 0, 0);
+  int updates = 0;
+  for (int k = 0; k < 10; ++k)  // 10 x 3 cm = 0.27 m < 0.4 m
+  {
+    updates += slam.update(scanAt(truth, truth, k)).map_updated;
+    truth = compose(truth, Pose2D(0.03, 0, 0));
+  }
+  EXPECT_EQ(updates, 1) << "only the first scan initialises the map";
+  for (int k = 10; k < 20; ++k)
+  {
+    updates += slam.update(scanAt(truth, truth, k)).map_updated;
+    truth = compose(truth, Pose2D(0.03, 0, 0));
+  }
+  EXPECT_EQ(updates, 2) << "one more update after 0.4 m";
+}
+
+TEST(HectorSlam, PauseFreezesTheMapButTracksThePose)
+{
+  HectorSlam slam(smallParams());
+  Pose2D truth(0, 0, 0);
+  slam.update(scanAt(truth, truth, 0));
+  slam.setPaused(true);
+  for (int k = 1; k < 10; ++k)
+  {
+    truth = compose(truth, Pose2D(0.05, 0, 0.05));
+    const auto r = slam.update(scanAt(truth, truth, k));
+    EXPECT_EQ(r.status, UpdateStatus::PAUSED);
+    EXPECT_FALSE(r.map_updated);
+    EXPECT_NEAR(r.pose.x, truth.x, 0.03);
+  }
+  EXPECT_EQ(slam.mapUpdates(), 1);
+}
+
+TEST(HectorSlam, TooFewPointsKeepsTheOdometryPrediction)
+{
+  HectorSlam slam(smallParams());
+  slam.update(scanAt(Pose2D(), Pose2D(), 0));
+  ScanInput empty;
+  empty.stamp = 1.0;
+  empty.has_odom = true;
+  empty.odom_pose = Pose2D(0.2, 0.0, 0.1);
+  const auto r = slam.update(empty);
+  EXPECT_EQ(r.status, UpdateStatus::TOO_FEW_POINTS);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_NEAR(r.pose.x, 0.2, 1e-9);
+  EXPECT_NEAR(r.pose.theta, 0.1, 1e-9);
+}
+
+TEST(HectorSlam, TimeJumpingBackResetsButSmallBackstepsDoNot)
+{
+  SlamParams p = smallParams();
+  p.initial_pose = Pose2D(1.0, 0.5, 0.3);
+  HectorSlam slam(p);
+  Pose2D truth = p.initial_pose;
+  for (int k = 0; k < 5; ++k)
+  {
+    slam.update(scanAt(truth, truth, 100.0 + k));
+    truth = compose(truth, Pose2D(0.15, 0, 0));
+  }
+  const auto small = slam.update(scanAt(truth, truth, 103.9));  // 0.1 s back (the Intel log does this)
+  EXPECT_NE(small.status, UpdateStatus::RESET_TIME_JUMP);
+  const auto jump = slam.update(scanAt(p.initial_pose, Pose2D(), 50.0));  // a looping bag
+  EXPECT_EQ(jump.status, UpdateStatus::RESET_TIME_JUMP);
+  EXPECT_NE(jump.message.find("time jumped back"), std::string::npos) << jump.message;
+  EXPECT_NEAR(jump.pose.x, 1.0, 1e-9) << "restarted at the initial pose";
+  EXPECT_NEAR(jump.pose.theta, 0.3, 1e-9);
+  EXPECT_EQ(slam.mapUpdates(), 1) << "the new map holds only this scan";
+}
+
+TEST(HectorSlam, GrowingMapIsReported)
+{
+  SlamParams p = smallParams();
+  p.map_size = 64;  // 3.2 m: the 10 m room does not fit
+  HectorSlam slam(p);
+  const auto r = slam.update(scanAt(Pose2D(), Pose2D(), 0));
+  EXPECT_TRUE(r.extent.grown);
+  EXPECT_NE(r.message.find("map grown"), std::string::npos) << r.message;
+  EXPECT_EQ(r.extent.points_outside, 0);
+  p.map_grow = false;
+  HectorSlam fixed(p);
+  const auto f = fixed.update(scanAt(Pose2D(), Pose2D(), 0));
+  EXPECT_TRUE(f.extent.near_edge);
+  EXPECT_NE(f.message.find("near the map edge"), std::string::npos) << f.message;
+}
+
+TEST(HectorSlam, ResetWithPoseRestarts)
+{
+  HectorSlam slam(smallParams());
+  slam.update(scanAt(Pose2D(), Pose2D(), 0));
+  slam.reset(Pose2D(2.0, -1.0, 1.0));
+  EXPECT_EQ(slam.mapUpdates(), 0);
+  const auto r = slam.update(scanAt(Pose2D(2.0, -1.0, 1.0), Pose2D(5, 5, 0), 1));
+  EXPECT_EQ(r.status, UpdateStatus::FIRST_SCAN);
+  EXPECT_NEAR(r.pose.x, 2.0, 1e-9);
+}
+
+TEST(SlamParams, BadValuesNameTheParameter)
+{
+  SlamParams p;
+  p.map_resolution = -1.0;
+  try
+  {
+    HectorSlam s(p);
+    FAIL() << "expected std::invalid_argument";
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("map_resolution"), std::string::npos) << e.what();
+  }
+  SlamParams q;
+  EXPECT_THROW(alandr::slam::setSlamParam(q, "map_size", "lots"), std::invalid_argument);
+  EXPECT_THROW(alandr::slam::setSlamParam(q, "initial_pose", "[1, 2]"), std::invalid_argument);
+  EXPECT_FALSE(alandr::slam::setSlamParam(q, "no_such_param", "1"));
+  EXPECT_TRUE(alandr::slam::setSlamParam(q, "match_iterations", "[7, 4, 2]"));
+  EXPECT_EQ(q.match_iterations, (std::vector<int>{7, 4, 2}));
+  EXPECT_TRUE(alandr::slam::setSlamParam(q, "initial_pose", "[1.5, -2, 0.5]"));
+  EXPECT_NEAR(q.initial_pose.y, -2.0, 1e-12);
+}
