@@ -1,0 +1,49 @@
+# follower_node parameters (loaded by launch/navigate.launch). The defaults live in
+# alandr.control.path_controller.FollowerParams and alandr.nodes.follower_node.FollowerNodeParams;
+# test/python/test_control_config.py keeps this file equal to them.
+
+# Frames and loop
+global_frame: map
+robot_frame: base_link
+control_rate_hz: 20.0         # Hz of (sim) time
+log_dir: ''                   # write a tracking CSV per goal here ('' = none)
+tf_timeout_s: 0.5             # s without a robot pose before the goal is aborted
+scan_timeout_s: 1.0           # s without a scan before the safety check stops the robot
+odom_frame: odom              # pose = latest global -> odom composed with the latest odom -> robot
+
+# Controller: 'pd' = the report's equations (1)-(3); 'pursuit' = pure pursuit with corners, no overshoot
+controller: pd
+
+# The report's PD law (DESIGN.md equations (1)-(3))
+kp: 0.25
+kd: 0.5
+v_fast: 0.3                   # m/s
+v_slow: 0.1                   # m/s, closer than slow_radius_m to the waypoint
+slow_radius_m: 0.2
+stop_angle_rad: 0.5235987755982988    # pi/6
+stop_rate_rad_s: 0.1
+waypoint_tolerance_m: 0.05
+derivative_filter_s: 0.15     # low-pass time constant of d(theta_e)/dt
+
+# Pursuit law
+lookahead_m: 0.4
+v_max: 0.3                    # m/s
+v_min: 0.04                   # m/s
+slow_gain: 1.0                # 1/s
+turn_in_place_rad: 0.5
+resume_rad: 0.08
+corner_angle_rad: 0.25
+corner_tolerance_m: 0.02
+goal_tolerance_m: 0.03
+
+# Turns in place and the final yaw (both controllers)
+turn_gain: 1.5                # rad/s per rad
+max_turn_rate: 1.0            # rad/s
+min_turn_rate: 0.15           # rad/s
+yaw_tolerance_rad: 0.03
+
+# Safety and progress
+stop_distance_m: 0.15         # obstacle closer than this ahead of the footprint stops the robot
+min_clearance_m: 0.03
+progress_timeout_s: 15.0      # s without min_progress_m of progress aborts the goal
+min_progress_m: 0.05

@@ -1,0 +1,214 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""What both path followers share: parameters, the command, the follow -> final turn -> done sequence.
+
+A controller is built for one path (an (N, 2) array in the frame of the poses it gets) and an optional final yaw;
+``compute(pose, time)`` takes the robot pose (x, y, yaw) in that frame and the time in seconds, keeps its state in
+the object and returns a Command with wheel speeds and the equivalent (v, omega) for /cmd_vel. Subclasses implement
+``_follow`` (the path-following law); this class adds the final turn in place to the goal yaw, the cross-track error
+and distance remaining (for the action feedback) and wheel-speed saturation.
+"""
+import dataclasses
+import math
+
+import numpy as np
+
+from alandr.planning import polyline
+from alandr.robot import load_robot
+
+STATES = ('follow', 'turn', 'done')
+
+
+@dataclasses.dataclass
+class FollowerParams:
+    """Follower parameters; the defaults are the one source of config/follower.yaml's values."""
+
+    controller: str = 'pd'  # 'pd' (the report's equations (1)-(3)) or 'pursuit' (no overshoot)
+    # The report's PD law (DESIGN.md, equations (1)-(3)).
+    kp: float = 0.25  # proportional gain on theta_e
+    kd: float = 0.5  # derivative gain on d(theta_e)/dt
+    v_fast: float = 0.3  # m/s, V_c far from the waypoint
+    v_slow: float = 0.1  # m/s, V_c closer than slow_radius_m
+    slow_radius_m: float = 0.2
+    stop_angle_rad: float = math.pi / 6  # V_c = 0 when |theta_e| exceeds this ...
+    stop_rate_rad_s: float = 0.1  # ... or |d(theta_e)/dt| exceeds this
+    waypoint_tolerance_m: float = 0.05  # switch to the next waypoint (and the goal tolerance of 'pd')
+    derivative_filter_s: float = 0.15  # time constant of the low-pass filter on d(theta_e)/dt (0 = raw difference)
+    # Pursuit law ('pursuit').
+    lookahead_m: float = 0.4  # look-ahead distance along the path, clipped at the next corner
+    v_max: float = 0.3  # m/s
+    v_min: float = 0.04  # m/s, the slowest forward speed while driving
+    slow_gain: float = 1.0  # 1/s, speed = slow_gain * distance to the next corner (or the goal), clipped
+    turn_in_place_rad: float = 0.5  # stop and turn in place when the look-ahead bearing exceeds this ...
+    resume_rad: float = 0.08  # ... until it is below this
+    corner_angle_rad: float = 0.25  # a vertex where the path turns more than this is a corner
+    corner_tolerance_m: float = 0.02  # a corner counts as reached this close to it
+    goal_tolerance_m: float = 0.03  # 'pursuit' goal tolerance
+    # Both: turns in place and the final yaw.
+    turn_gain: float = 1.5  # rad/s per rad of heading error
+    max_turn_rate: float = 1.0  # rad/s
+    min_turn_rate: float = 0.15  # rad/s, so a small final error still closes
+    yaw_tolerance_rad: float = 0.03  # final yaw tolerance
+    # Safety and progress (used by follower_node).
+    stop_distance_m: float = 0.15  # stop when an obstacle is closer than this ahead of the footprint
+    min_clearance_m: float = 0.03  # ... unless the robot stops before it anyway, this far from it
+    progress_timeout_s: float = 15.0  # fail when the progress value has not dropped by min_progress_m for this long
+    min_progress_m: float = 0.05
+
+    def validate(self):
+        if self.controller not in ('pd', 'pursuit'):
+            raise ValueError(f"controller must be 'pd' or 'pursuit', got {self.controller!r}")
+        for f in dataclasses.fields(self):
+            if f.name == 'controller':
+                continue
+            value = getattr(self, f.name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f'follower parameter {f.name} must be a finite number >= 0, got {value!r}')
+        for name in ('waypoint_tolerance_m', 'goal_tolerance_m', 'corner_tolerance_m', 'lookahead_m', 'v_max',
+                     'max_turn_rate', 'yaw_tolerance_rad', 'progress_timeout_s'):
+            if getattr(self, name) <= 0:
+                raise ValueError(f'follower parameter {name} must be > 0, got {getattr(self, name)!r}')
+
+
+@dataclasses.dataclass
+class Command:
+    v: float  # m/s, forward speed for /cmd_vel linear.x
+    omega: float  # rad/s, for /cmd_vel angular.z
+    wheel_left: float  # rad/s
+    wheel_right: float  # rad/s
+    state: str  # 'follow', 'turn' (final yaw) or 'done'
+    target_index: int  # current waypoint (pd) or segment (pursuit)
+    distance_remaining: float  # m along the path from the robot's projection to the end
+    cross_track_error: float  # m, distance from the robot to the path
+    straight_ahead_m: float  # m along the path to the next corner or the end (where the robot stops or turns)
+    progress: float  # decreases while the robot makes progress: distance_remaining + 0.2 m/rad * final yaw error
+
+
+def wheels_to_twist(wheel_left, wheel_right, wheel_radius, wheel_track):
+    """(v, omega) of a differential drive from its wheel speeds (rad/s).
+
+    >>> [round(x, 6) for x in wheels_to_twist(2.0, 4.0, 0.0975, 0.331)]
+    [0.2925, 0.589124]
+    """
+    return (0.5 * wheel_radius * (wheel_left + wheel_right), wheel_radius * (wheel_right - wheel_left) / wheel_track)
+
+
+def twist_to_wheels(v, omega, wheel_radius, wheel_track):
+    """Wheel speeds (rad/s) for (v, omega); the inverse of wheels_to_twist."""
+    return ((v - 0.5 * omega * wheel_track) / wheel_radius, (v + 0.5 * omega * wheel_track) / wheel_radius)
+
+
+def corner_indices(path, angle):
+    """Indices of the vertices where the path turns by more than `angle` (rad), plus the last index."""
+    path = polyline.as_path(path)
+    out = []
+    seg = np.diff(path, axis=0)
+    keep = np.hypot(seg[:, 0], seg[:, 1]) > 1e-9
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    last_heading = None
+    for i in range(len(seg)):
+        if not keep[i]:
+            continue
+        if last_heading is not None and abs(polyline.wrap_angle(heading[i] - last_heading)) > angle:
+            out.append(i)
+        last_heading = heading[i]
+    out.append(len(path) - 1)
+    return out
+
+
+class PathController:
+    """Base of the path followers; see the module docstring."""
+
+    def __init__(self, path, final_yaw=None, params=None, robot=None):
+        self.params = params if params is not None else FollowerParams()
+        self.params.validate()
+        self.robot = robot if robot is not None else load_robot()
+        self.path = polyline.as_path(path)
+        if final_yaw is not None and not math.isfinite(final_yaw):
+            raise ValueError(f'final yaw must be finite, got {final_yaw!r}')
+        self.final_yaw = final_yaw
+        self.state = 'follow'
+        self.cumulative = polyline.cumulative_length(self.path)
+        self.corners = corner_indices(self.path, self.params.corner_angle_rad)
+        self._segment = 0  # monotone projection window start
+
+    @property
+    def done(self):
+        return self.state == 'done'
+
+    def compute(self, pose, time, odom_pose=None):
+        """Command for the robot pose (x, y, yaw) at `time` (s). `odom_pose`, the same instant's pose in the odom
+        frame (smooth, drifting), when given lets a law take rates from the odometry's motion instead of
+        differentiating the localisation, whose corrections jump."""
+        x, y, yaw = (float(v) for v in pose)
+        if self.state == 'follow':
+            wheels, finished = self._follow(x, y, yaw, float(time), odom_pose)
+            if finished:
+                self.state = 'done' if self.final_yaw is None else 'turn'
+        if self.state == 'turn':
+            err = polyline.wrap_angle(self.final_yaw - yaw)
+            if abs(err) <= self.params.yaw_tolerance_rad:
+                self.state = 'done'
+            else:
+                wheels = twist_to_wheels(0.0, self._turn_rate(err), self.robot.wheel_radius, self.robot.wheel_track)
+        if self.state == 'done':
+            wheels = (0.0, 0.0)
+        wheel_left, wheel_right = self._saturate(*wheels)
+        v, omega = wheels_to_twist(wheel_left, wheel_right, self.robot.wheel_radius, self.robot.wheel_track)
+        cte, remaining, ahead = self._tracking(x, y)
+        yaw_left = 0.0 if self.final_yaw is None or self.state == 'done' else abs(
+            polyline.wrap_angle(self.final_yaw - yaw))
+        return Command(v=v, omega=omega, wheel_left=wheel_left, wheel_right=wheel_right, state=self.state,
+                       target_index=self._target_index(), distance_remaining=remaining, cross_track_error=cte,
+                       straight_ahead_m=ahead, progress=remaining + 0.2 * yaw_left)
+
+    # For subclasses ----------------------------------------------------------------------------------------------
+    def _follow(self, x, y, yaw, time, odom_pose=None):
+        """((wheel_left, wheel_right) in rad/s, finished) for the path-following phase."""
+        raise NotImplementedError
+
+    def _target_index(self):
+        return self._segment
+
+    def _turn_rate(self, err):
+        p = self.params
+        rate = min(p.max_turn_rate, max(p.min_turn_rate, p.turn_gain * abs(err)))
+        return math.copysign(rate, err)
+
+    # Helpers -----------------------------------------------------------------------------------------------------
+    def _saturate(self, wheel_left, wheel_right):
+        """Scale both wheel speeds down together (same curvature) when one exceeds the motors' limit."""
+        top = max(abs(wheel_left), abs(wheel_right))
+        limit = self.robot.max_wheel_speed
+        if top > limit:
+            return wheel_left * limit / top, wheel_right * limit / top
+        return wheel_left, wheel_right
+
+    def _project(self, x, y, last_segment=None):
+        """Monotone projection onto the path from the current window; advances the window."""
+        if len(self.path) == 1:
+            return polyline.project(self.path, (x, y))
+        next_corner = next((c for c in self.corners if c > self._segment), len(self.path) - 1)
+        last = next_corner if last_segment is None else last_segment
+        result = polyline.project(self.path, (x, y), self._segment, last)
+        self._segment = result[2]
+        return result
+
+    def _tracking(self, x, y):
+        """(cross-track error, distance remaining, distance to the next corner) at (x, y)."""
+        if self.state == 'done' or len(self.path) == 1:
+            d = float(math.hypot(x - self.path[-1, 0], y - self.path[-1, 1]))
+            return d, (0.0 if self.state == 'done' else d), d
+        dist, _, seg, arc, _ = self._project(x, y)
+        remaining = float(self.cumulative[-1] - arc)
+        corner = next((c for c in self.corners if c > seg), len(self.path) - 1)
+        return dist, remaining, float(self.cumulative[corner] - arc)
+
+
+def make_controller(path, final_yaw=None, params=None, robot=None):
+    """The controller named by params.controller for this path."""
+    from alandr.control.pd_follower import PdFollower
+    from alandr.control.pursuit_follower import PursuitFollower
+    params = params if params is not None else FollowerParams()
+    params.validate()
+    cls = {'pd': PdFollower, 'pursuit': PursuitFollower}[params.controller]
+    return cls(path, final_yaw=final_yaw, params=params, robot=robot)

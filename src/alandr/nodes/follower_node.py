@@ -1,0 +1,200 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""follower_node: the path follower (alandr.control: the report's PD law or pure pursuit) as an action server.
+
+Action server: follow_path (alandr/FollowPath, action/FollowPath.action)
+  goal: nav_msgs/Path (any tf frame, transformed once into ~global_frame) + optional final yaw
+  feedback: distance_remaining (m along the path), cross_track_error (m)
+  result: success, reason ('reached', 'preempted', 'empty path', 'no pose: ...', 'no progress ...: blocked by ...')
+Subscribes: scan (sensor_msgs/LaserScan) for the safety stop
+Publishes: cmd_vel (geometry_msgs/Twist) at ~control_rate_hz while a goal runs (zero when it ends)
+tf: the robot pose is the latest ~global_frame -> ~odom_frame (SLAM's correction, ~10 Hz) composed with the latest
+  ~odom_frame -> ~robot_frame (odometry, 50 Hz), so it does not lag to the last scan; never ground truth. The odom
+  pose also goes to the law (the PD's d(theta_e)/dt from the odometry's motion, not from SLAM's jumps).
+  ~robot_frame -> the scan's frame (laser pose, read once); the path's frame -> ~global_frame.
+Parameters: config/follower.yaml (defaults: FollowerParams, FollowerNodeParams). ~controller selects 'pd' or
+  'pursuit'. With ~log_dir set, each goal writes <log_dir>/track_<controller>_<n>.csv (alandr.control.tracking_log).
+"""
+import dataclasses
+import math
+import os
+import threading
+
+import actionlib
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Twist
+from sensor_msgs.msg import LaserScan
+
+from alandr.control import safety
+from alandr.control.path_controller import FollowerParams, make_controller
+from alandr.control.progress import ProgressMonitor
+from alandr.control.tracking_log import TrackingLog
+from alandr.nodes import nav_common
+from alandr.msg import FollowPathAction, FollowPathFeedback, FollowPathResult
+from alandr.robot import load_robot
+
+
+@dataclasses.dataclass
+class FollowerNodeParams:
+    global_frame: str = 'map'
+    robot_frame: str = 'base_link'
+    control_rate_hz: float = 20.0
+    log_dir: str = ''
+    tf_timeout_s: float = 0.5
+    scan_timeout_s: float = 1.0
+    odom_frame: str = 'odom'
+
+
+class FollowerNode:
+    def __init__(self):
+        self.params = nav_common.read_params(FollowerParams())
+        self.params.validate()
+        self.p = nav_common.read_params(FollowerNodeParams())
+        if not self.p.control_rate_hz > 0:
+            raise ValueError(f'parameter ~control_rate_hz must be > 0, got {self.p.control_rate_hz!r}')
+        self.robot = load_robot()
+        self.buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.scan_lock = threading.Lock()
+        self.scan = None
+        self.laser_pose = None
+        self.runs = 0
+        self.cmd_pub = rospy.Publisher('cmd_vel', Twist, queue_size=1)
+        rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1)
+        self.server = actionlib.SimpleActionServer('follow_path', FollowPathAction, execute_cb=self.execute,
+                                                   auto_start=False)
+        self.server.start()
+        rospy.loginfo('follower_node: controller %s, following in %s', self.params.controller, self.p.global_frame)
+
+    def on_scan(self, msg):
+        with self.scan_lock:
+            self.scan = msg
+
+    def poses(self):
+        """(pose in ~global_frame, pose in ~odom_frame), each from the latest transforms (see the module doc)."""
+        odom_pose = nav_common.planar_transform(self.buffer, self.p.odom_frame, self.p.robot_frame, 0.05)
+        if self.p.odom_frame == self.p.global_frame:
+            return odom_pose, odom_pose
+        correction = nav_common.planar_transform(self.buffer, self.p.global_frame, self.p.odom_frame, 0.05)
+        return nav_common.compose(correction, *odom_pose), odom_pose
+
+    # Helpers -----------------------------------------------------------------------------------------------------
+    def stop(self):
+        self.cmd_pub.publish(Twist())
+
+    def safety_check(self, cmd, now):
+        """SafetyResult for the command, or a blocked one when no recent scan exists."""
+        if abs(cmd.v) < 1e-6:
+            return safety.SafetyResult(False, math.inf)
+        with self.scan_lock:
+            scan = self.scan
+        if scan is None or (now - scan.header.stamp).to_sec() > self.p.scan_timeout_s:
+            return safety.SafetyResult(True, 0.0, None)
+        if self.laser_pose is None:
+            try:
+                self.laser_pose = nav_common.planar_transform(self.buffer, self.p.robot_frame, scan.header.frame_id,
+                                                              self.p.tf_timeout_s)
+            except nav_common.PoseUnavailable:
+                lp = self.robot.laser_pose
+                self.laser_pose = (lp[0], lp[1], lp[3])
+        ranges = np.asarray(scan.ranges, dtype=float)
+        angles = scan.angle_min + scan.angle_increment * np.arange(len(ranges))
+        return safety.obstacle_ahead(ranges, angles, self.laser_pose, self.robot.footprint,
+                                     0.0 if cmd.v > 0 else math.pi, self.params.stop_distance_m,
+                                     remaining=cmd.straight_ahead_m, min_clearance=self.params.min_clearance_m,
+                                     range_min=scan.range_min, range_max=scan.range_max)
+
+    def finish(self, log, success, reason, preempted=False):
+        self.stop()
+        if self.p.log_dir and log.rows:
+            try:
+                os.makedirs(self.p.log_dir, exist_ok=True)
+                path = os.path.join(self.p.log_dir, f'track_{self.params.controller}_{self.runs}.csv')
+                log.write_csv(path)
+                s = log.summary()
+                rospy.loginfo('follower_node: tracking log %s: mean %.3f m, max %.3f m position error', path,
+                              s['mean_position_error'], s['max_position_error'])
+            except OSError as err:
+                rospy.logwarn('follower_node: cannot write the tracking log to %s: %s', self.p.log_dir, err)
+        result = FollowPathResult(success=success, reason=reason)
+        if preempted:
+            self.server.set_preempted(result, reason)
+        elif success:
+            self.server.set_succeeded(result, reason)
+        else:
+            rospy.logwarn('follower_node: goal aborted: %s', reason)
+            self.server.set_aborted(result, reason)
+
+    # Action ------------------------------------------------------------------------------------------------------
+    def execute(self, goal):
+        self.runs += 1
+        log = TrackingLog(np.zeros((1, 2)))
+        poses = goal.path.poses
+        if not poses:
+            return self.finish(log, False, 'empty path')
+        frame = goal.path.header.frame_id.lstrip('/') or self.p.global_frame
+        try:
+            t = (0.0, 0.0, 0.0) if frame == self.p.global_frame else nav_common.planar_transform(
+                self.buffer, self.p.global_frame, frame, self.p.tf_timeout_s)
+        except nav_common.PoseUnavailable as err:
+            return self.finish(log, False, f'path frame: {err}')
+        points = np.array([nav_common.compose(t, p.pose.position.x, p.pose.position.y, 0.0)[:2] for p in poses])
+        final_yaw = goal.final_yaw + t[2] if goal.has_final_yaw else None
+        try:
+            controller = make_controller(points, final_yaw, self.params, self.robot)
+        except ValueError as err:
+            return self.finish(log, False, f'bad goal: {err}')
+        log = TrackingLog(points)
+        monitor = ProgressMonitor(self.params.progress_timeout_s, self.params.min_progress_m)
+        rate = rospy.Rate(self.p.control_rate_hz)
+        last_pose_time = rospy.Time.now()
+        blocked_reason = ''
+        rospy.loginfo('follower_node: following %d waypoints (%s)%s', len(points), self.params.controller,
+                      '' if final_yaw is None else f', final yaw {final_yaw:.2f} rad')
+        while not rospy.is_shutdown():
+            if self.server.is_preempt_requested():
+                return self.finish(log, False, 'preempted', preempted=True)
+            now = rospy.Time.now()
+            try:
+                pose, odom_pose = self.poses()
+                last_pose_time = now
+            except nav_common.PoseUnavailable as err:
+                self.stop()
+                if (now - last_pose_time).to_sec() > self.p.tf_timeout_s:
+                    return self.finish(log, False, f'no pose: {err}')
+                rate.sleep()
+                continue
+            t_now = now.to_sec()
+            cmd = controller.compute(pose, t_now, odom_pose)
+            if cmd.state == 'done':
+                log.add(t_now, pose, cmd)
+                return self.finish(log, True, 'reached')
+            check = self.safety_check(cmd, now)
+            twist = Twist()
+            if check.blocked:
+                blocked_reason = ('no recent scan for the safety check' if check.point is None
+                                  else check.describe())
+                rospy.logwarn_throttle(2.0, 'follower_node: stopped: %s', blocked_reason)
+            else:
+                blocked_reason = ''
+                twist.linear.x, twist.angular.z = cmd.v, cmd.omega
+            self.cmd_pub.publish(twist)
+            log.add(t_now, pose, cmd, target=tuple(points[min(cmd.target_index, len(points) - 1)]))
+            self.server.publish_feedback(FollowPathFeedback(distance_remaining=cmd.distance_remaining,
+                                                            cross_track_error=cmd.cross_track_error))
+            failure = monitor.update(t_now, cmd.progress)
+            if failure is not None:
+                return self.finish(log, False, failure + (f'; blocked by {blocked_reason}' if blocked_reason else ''))
+            rate.sleep()
+        self.stop()
+
+
+def main():
+    rospy.init_node('follower_node')
+    try:
+        FollowerNode()
+    except ValueError as err:
+        rospy.logfatal('follower_node: %s', err)
+        raise SystemExit(1)
+    rospy.spin()

@@ -1,0 +1,307 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""planner_node: the global planner (alandr.planning: inflated costmap, A*, docking) on the SLAM map.
+
+Subscribes:
+  map (nav_msgs/OccupancyGrid)               the map to plan on (SLAM's or map_server's)
+  move_base_simple/goal (geometry_msgs/PoseStamped)  rviz's 2D Nav Goal, any frame: plan, publish and (~follow)
+                                              send it to the follow_path action with the goal's yaw
+Publishes:
+  plan (nav_msgs/Path, ~global_frame, latched)   the last plan
+  ~costmap (nav_msgs/OccupancyGrid, latched)      the inflated costmap (100 occupied, 99 inflated, 1..98 cost)
+Services:
+  make_plan (nav_msgs/GetPlan)          start with an empty frame_id = the robot's tf pose; goal in any tf frame;
+                                        tolerance > 0 overrides ~goal_tolerance_m. A refused request is a service
+                                        error whose text starts with the reason: goal_in_obstacle, goal_in_unknown,
+                                        goal_outside_map, start_in_obstacle, start_outside_map, unreachable, no_map
+  make_docking_plan (nav_msgs/GetPlan)  the same with a footprint-checked straight final stretch (docking.py); the
+                                        goal's orientation is the final yaw (checked as a turn in place)
+Action server: navigate (alandr/Navigate, action/Navigate.action): plan to the target (any frame; docking;
+  tolerance), follow it with follow_path, replan on map changes; feedback = the follower's; result = success and the
+  planner's or the follower's reason. A new goal (navigate or move_base_simple/goal) replaces the running one.
+Action client: follow_path (alandr/FollowPath). On a map update that puts newly occupied cells on the executing
+  path it replans from the robot's pose and sends the new path (~replan).
+tf: ~global_frame -> ~robot_frame (robot pose); goal frames (e.g. world) -> ~global_frame.
+Parameters: config/planner.yaml (defaults: CostmapParams, PlannerParams, DockingParams as ~docking_<name>,
+  PlannerNodeParams).
+"""
+import dataclasses
+import math
+import threading
+
+import actionlib
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid, Path
+from nav_msgs.srv import GetPlan, GetPlanResponse
+
+from alandr.msg import FollowPathAction, FollowPathGoal, NavigateAction, NavigateFeedback, NavigateResult
+from alandr.nodes import nav_common
+from alandr.planning import astar, docking
+from alandr.planning.costmap import Costmap, CostmapParams
+from alandr.robot import load_robot
+
+
+@dataclasses.dataclass
+class PlannerNodeParams:
+    global_frame: str = 'map'
+    robot_frame: str = 'base_link'
+    follow: bool = True  # send move_base_simple/goal plans to follow_path
+    replan: bool = True  # replan when newly occupied cells block the executing path
+    publish_costmap: bool = True
+    tf_timeout_s: float = 1.0
+
+
+def costmap_from_message(msg, params):
+    """Costmap of a nav_msgs/OccupancyGrid; ValueError for a rotated origin or a size mismatch."""
+    info = msg.info
+    q = info.origin.orientation
+    if nav_common.quaternion_is_valid(q) and abs(nav_common.yaw_from_quaternion(q)) > 1e-6:
+        raise ValueError(f'map origin is rotated by {nav_common.yaw_from_quaternion(q):.3f} rad; only unrotated '
+                         f'maps are supported')
+    if len(msg.data) != info.width * info.height:
+        raise ValueError(f'map has {len(msg.data)} cells, expected {info.width} x {info.height}')
+    grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
+    return Costmap(grid, info.resolution, (info.origin.position.x, info.origin.position.y), params)
+
+
+class PlannerNode:
+    def __init__(self):
+        self.costmap_params = nav_common.read_params(CostmapParams())
+        self.planner_params = nav_common.read_params(astar.PlannerParams())
+        self.docking_params = nav_common.read_params(docking.DockingParams(), prefix='docking_')
+        self.p = nav_common.read_params(PlannerNodeParams())
+        self.costmap_params.validate()
+        self.planner_params.validate()
+        self.docking_params.validate()
+        self.buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.lock = threading.Lock()
+        self.costmap = None
+        self.active = None  # the executing goal: dict(goal, final_yaw, path, costmap, docking, owner)
+        self.generation = 0  # counts follow_path goals sent; callbacks of older ones are ignored
+        self.owners = 0  # counts goals (navigate or move_base_simple); replans keep the owner
+        self.outcome = None  # (owner, succeeded, reason) of the last finished goal
+        self.plan_pub = rospy.Publisher('plan', Path, queue_size=1, latch=True)
+        self.costmap_pub = (rospy.Publisher('~costmap', OccupancyGrid, queue_size=1, latch=True)
+                            if self.p.publish_costmap else None)
+        self.follow_client = actionlib.SimpleActionClient('follow_path', FollowPathAction) if self.p.follow else None
+        rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber('move_base_simple/goal', PoseStamped, self.on_goal, queue_size=1)
+        rospy.Service('make_plan', GetPlan, self.on_make_plan)
+        rospy.Service('make_docking_plan', GetPlan, self.on_make_docking_plan)
+        self.navigate_server = actionlib.SimpleActionServer('navigate', NavigateAction, execute_cb=self.on_navigate,
+                                                            auto_start=False)
+        self.navigate_server.start()
+        radius = self.costmap_params.robot_radius_m
+        rospy.loginfo('planner_node: robot radius %.3f m, planning in %s',
+                      radius if radius is not None else load_robot().circumscribed_radius, self.p.global_frame)
+
+    # Map ---------------------------------------------------------------------------------------------------------
+    def on_map(self, msg):
+        if msg.header.frame_id.lstrip('/') not in ('', self.p.global_frame):
+            rospy.logwarn_throttle(10.0, 'planner_node: map is in frame %s, expected ~global_frame %s',
+                                   msg.header.frame_id, self.p.global_frame)
+            return
+        try:
+            costmap = costmap_from_message(msg, self.costmap_params)
+        except ValueError as err:
+            rospy.logerr_throttle(10.0, 'planner_node: map on %s refused: %s', rospy.resolve_name('map'), err)
+            return
+        with self.lock:
+            self.costmap = costmap
+            active = self.active
+        if self.costmap_pub is not None and self.costmap_pub.get_num_connections() > 0:
+            grid = OccupancyGrid()
+            grid.header, grid.info = msg.header, msg.info
+            grid.data = costmap.to_occupancy_values().ravel().tolist()
+            self.costmap_pub.publish(grid)
+        if active is not None and self.p.replan:
+            self.check_replan(costmap, active)
+
+    def check_replan(self, costmap, active):
+        try:
+            x, y, _ = nav_common.robot_pose(self.buffer, self.p.global_frame, self.p.robot_frame,
+                                            self.p.tf_timeout_s)
+        except nav_common.PoseUnavailable:
+            return
+        path = active['path']
+        first = int(np.argmin(np.hypot(path[:, 0] - x, path[:, 1] - y)))
+        blocked = astar.path_blocked(costmap, path, first, old_costmap=active['costmap'])
+        if blocked is None:
+            return
+        rospy.loginfo('planner_node: the map now blocks the plan at waypoint %d (%.2f, %.2f): replanning', blocked,
+                      path[blocked, 0], path[blocked, 1])
+        try:
+            result = self.plan_from((x, y), active['goal'], costmap, self.planner_params, active['docking'],
+                                    active['final_yaw'])
+        except astar.PlanningError as err:
+            rospy.logwarn('planner_node: replanning failed (%s); cancelling the goal', err)
+            with self.lock:
+                if self.active is not None:
+                    self.outcome = (self.active['owner'], False, f'replanning failed: {err}')
+                self.active = None
+            if self.follow_client is not None:
+                self.follow_client.cancel_all_goals()
+            return
+        self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'])
+
+    # Planning ----------------------------------------------------------------------------------------------------
+    def plan_from(self, start, goal, costmap, params, use_docking, final_yaw):
+        """(points (N, 2), headings or None) or PlanningError."""
+        if use_docking:
+            result = docking.plan_docking(costmap, start, goal, final_yaw=final_yaw, params=self.docking_params,
+                                          planner_params=params)
+            headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(result.path[:-1], result.path[1:])]
+            headings.append(result.approach_heading)
+            for i in range(result.approach_index, len(result.path)):
+                headings[i] = result.approach_heading
+            return result.path, headings
+        result = astar.plan(costmap, start, goal, params)
+        if result.goal_adjusted:
+            rospy.loginfo('planner_node: goal (%.2f, %.2f) moved to the nearest reachable free cell (%.2f, %.2f)',
+                          goal[0], goal[1], *result.goal)
+        return result.path, None
+
+    def request_plan(self, start_msg, goal_msg, tolerance, use_docking):
+        """Plan for a GetPlan-style request; returns (points, headings, goal, final_yaw, costmap)."""
+        with self.lock:
+            costmap = self.costmap
+        if costmap is None:
+            raise astar.PlanningError('no_map', f'no map received on {rospy.resolve_name("map")} yet')
+        try:
+            if start_msg is None or not start_msg.header.frame_id:
+                sx, sy, _ = nav_common.robot_pose(self.buffer, self.p.global_frame, self.p.robot_frame,
+                                                  self.p.tf_timeout_s)
+            else:
+                sx, sy, _ = nav_common.pose_in(self.buffer, start_msg, self.p.global_frame, self.p.tf_timeout_s)
+            gx, gy, gyaw = nav_common.pose_in(self.buffer, goal_msg, self.p.global_frame, self.p.tf_timeout_s)
+        except nav_common.PoseUnavailable as err:
+            raise astar.PlanningError('invalid_request', str(err)) from err
+        params = self.planner_params
+        if tolerance > 0.0:
+            params = dataclasses.replace(params, goal_tolerance_m=float(tolerance))
+        points, headings = self.plan_from((sx, sy), (gx, gy), costmap, params, use_docking, gyaw)
+        return points, headings, (gx, gy), gyaw, costmap
+
+    def respond(self, req, use_docking):
+        try:
+            points, headings, _, gyaw, _ = self.request_plan(req.start, req.goal, req.tolerance, use_docking)
+        except astar.PlanningError as err:
+            rospy.logwarn('planner_node: plan refused: %s', err)
+            raise rospy.ServiceException(str(err))
+        msg = nav_common.path_message(points, self.p.global_frame, rospy.Time.now(), gyaw, headings)
+        self.plan_pub.publish(msg)
+        rospy.loginfo('planner_node: plan of %d waypoints, %.2f m%s', len(points),
+                      float(np.hypot(*np.diff(points, axis=0).T).sum()) if len(points) > 1 else 0.0,
+                      ' (docking)' if use_docking else '')
+        return GetPlanResponse(plan=msg)
+
+    def on_make_plan(self, req):
+        return self.respond(req, False)
+
+    def on_make_docking_plan(self, req):
+        return self.respond(req, True)
+
+    # rviz goals --------------------------------------------------------------------------------------------------
+    def on_goal(self, msg):
+        try:
+            points, headings, goal, gyaw, costmap = self.request_plan(None, msg, 0.0, False)
+        except astar.PlanningError as err:
+            rospy.logwarn('planner_node: goal refused: %s', err)
+            return
+        self.execute((points, headings), goal, gyaw, costmap, False, self.new_owner())
+
+    def new_owner(self):
+        with self.lock:
+            self.owners += 1
+            return self.owners
+
+    def execute(self, plan, goal, final_yaw, costmap, use_docking, owner):
+        """Publish the plan and send it to follow_path on behalf of `owner`; False when there is no follower."""
+        points, headings = plan
+        msg = nav_common.path_message(points, self.p.global_frame, rospy.Time.now(), final_yaw, headings)
+        self.plan_pub.publish(msg)
+        if self.follow_client is None:
+            return False
+        if not self.follow_client.wait_for_server(rospy.Duration(self.p.tf_timeout_s)):
+            rospy.logwarn('planner_node: no follow_path action server; the plan is only published')
+            return False
+        action_goal = FollowPathGoal(path=msg, has_final_yaw=final_yaw is not None,
+                                     final_yaw=final_yaw if final_yaw is not None else 0.0)
+        with self.lock:
+            self.generation += 1
+            generation = self.generation
+            self.active = {'goal': goal, 'final_yaw': final_yaw, 'path': np.asarray(points), 'costmap': costmap,
+                           'docking': use_docking, 'owner': owner}
+        self.follow_client.send_goal(
+            action_goal, done_cb=lambda state, result: self.on_follow_done(generation, owner, state, result),
+            feedback_cb=self.on_follow_feedback)
+        return True
+
+    def on_follow_feedback(self, feedback):
+        if self.navigate_server.is_active():
+            self.navigate_server.publish_feedback(NavigateFeedback(
+                distance_remaining=feedback.distance_remaining, cross_track_error=feedback.cross_track_error))
+
+    def on_follow_done(self, generation, owner, state, result):
+        reason = result.reason if result is not None and result.reason else f'follow_path ended in state {state}'
+        with self.lock:
+            if generation != self.generation:
+                return  # replaced by a replan or a new goal
+            rospy.loginfo('planner_node: follow_path finished: %s', reason)
+            self.active = None
+            success = state == actionlib.GoalStatus.SUCCEEDED and result is not None and result.success
+            self.outcome = (owner, success, reason)
+
+    def on_navigate(self, goal):
+        """navigate action: plan, follow, replan (in on_map), until the follower's result."""
+        owner = self.new_owner()
+        try:
+            points, headings, target, gyaw, costmap = self.request_plan(None, goal.target, goal.tolerance,
+                                                                        goal.docking)
+        except astar.PlanningError as err:
+            rospy.logwarn('planner_node: navigate goal refused: %s', err)
+            self.navigate_server.set_aborted(NavigateResult(success=False, reason=str(err)), str(err))
+            return
+        if not self.execute((points, headings), target, gyaw, costmap, goal.docking, owner):
+            reason = 'no follow_path action server'
+            self.navigate_server.set_aborted(NavigateResult(success=False, reason=reason), reason)
+            return
+        rate = rospy.Rate(10.0)
+        while not rospy.is_shutdown():
+            with self.lock:
+                outcome = self.outcome if self.outcome is not None and self.outcome[0] == owner else None
+                replaced = self.active is not None and self.active['owner'] != owner
+                running = self.active is not None and self.active['owner'] == owner
+            if self.navigate_server.is_preempt_requested():
+                if running:
+                    with self.lock:
+                        self.active = None
+                    self.follow_client.cancel_all_goals()
+                self.navigate_server.set_preempted(NavigateResult(success=False, reason='preempted'), 'preempted')
+                return
+            if outcome is not None:
+                _, success, reason = outcome
+                result = NavigateResult(success=success, reason='reached' if success else reason)
+                if success:
+                    self.navigate_server.set_succeeded(result, result.reason)
+                else:
+                    self.navigate_server.set_aborted(result, result.reason)
+                return
+            if replaced:
+                reason = 'replaced by a new goal'
+                self.navigate_server.set_aborted(NavigateResult(success=False, reason=reason), reason)
+                return
+            rate.sleep()
+
+
+def main():
+    rospy.init_node('planner_node')
+    try:
+        PlannerNode()
+    except ValueError as err:
+        rospy.logfatal('planner_node: %s', err)
+        raise SystemExit(1)
+    rospy.spin()

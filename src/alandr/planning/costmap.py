@@ -1,0 +1,184 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Inflated costmap from an occupancy grid (map_server / nav_msgs/OccupancyGrid conventions).
+
+Steps (after costmap_2d's static + inflation layers):
+
+1. Classify cells: -1 is unknown, values >= ``occupied_threshold`` (0..100) are occupied, the rest free.
+2. Euclidean distance transform (OpenCV ``distanceTransform``, exact L2) from every cell to the nearest occupied
+   cell centre, in metres.
+3. Lethal = occupied, or closer to an obstacle than the robot's circumscribed radius (the robot may be in any
+   orientation), or unknown unless ``allow_unknown``. Unknown cells are not inflated (as in costmap_2d).
+4. Beyond the radius the cost decays as ``exp(-cost_scaling_factor * (d - radius))`` (costmap_2d's inflation
+   layer) and is zero beyond ``inflation_radius_m``. Costs are in [0, 1]; lethal cells have cost 1.
+
+Cells are indexed ``[row, col]`` = ``[y, x]``; cell (col, row) covers
+``[origin_x + col * res, origin_x + (col + 1) * res)`` in x, like map_server's maps (origin = the lower-left corner
+of cell (0, 0), no rotation).
+"""
+import dataclasses
+import math
+from typing import Optional
+
+import cv2
+import numpy as np
+
+from alandr.robot import load_robot
+
+
+@dataclasses.dataclass
+class CostmapParams:
+    """Costmap parameters (the defaults are the one source of config/planner.yaml's values)."""
+
+    robot_radius_m: Optional[float] = None  # lethal inflation; None = circumscribed radius from config/robot.yaml
+    inflation_radius_m: float = 0.8  # m from the nearest obstacle where the cost reaches zero
+    cost_scaling_factor: float = 6.0  # 1/m, exponential decay of the cost beyond robot_radius_m
+    occupied_threshold: int = 65  # occupancy value (0..100) at or above which a cell is an obstacle
+    allow_unknown: bool = False  # plan through unknown (-1) cells
+
+    def validate(self):
+        if self.robot_radius_m is not None and not (self.robot_radius_m >= 0.0):
+            raise ValueError(f'robot_radius_m must be >= 0, got {self.robot_radius_m!r}')
+        if not self.inflation_radius_m >= 0.0:
+            raise ValueError(f'inflation_radius_m must be >= 0, got {self.inflation_radius_m!r}')
+        if not self.cost_scaling_factor >= 0.0:
+            raise ValueError(f'cost_scaling_factor must be >= 0, got {self.cost_scaling_factor!r}')
+        if not 1 <= int(self.occupied_threshold) <= 100:
+            raise ValueError(f'occupied_threshold must be in 1..100, got {self.occupied_threshold!r}')
+
+
+def diagonal_half_costs(cache, blocked):
+    """Per diagonal direction of cache['diagonal_steps'], the list of half step costs out of each padded cell,
+    inf where one of the two side cells is blocked (A* never cuts a corner)."""
+    W = cache['width']
+    side = np.frombuffer(bytes(blocked), np.uint8).astype(bool)
+    half = np.asarray(cache['half_diagonal'])
+    out = []
+    for a, b in ((1, W), (-1, W), (1, -W), (-1, -W)):
+        bad = np.roll(side, -a) | np.roll(side, -b)  # bad[u] = side[u + a] or side[u + b]; the border is blocked
+        out.append(np.where(bad, np.inf, half).tolist())
+    return out
+
+
+class Costmap:
+    """An inflated costmap over an occupancy grid.
+
+    >>> grid = np.zeros((20, 20), np.int8); grid[:, 10] = 100           # a wall at x = 0.50 .. 0.55 m
+    >>> cm = Costmap(grid, resolution=0.05, origin=(0.0, 0.0), params=CostmapParams(robot_radius_m=0.2))
+    >>> bool(cm.lethal[5, 10]), bool(cm.lethal[5, 6]), bool(cm.lethal[5, 5])  # wall, 0.20 m, 0.25 m away
+    (True, True, False)
+    >>> cm.world_to_cell(0.26, 0.74)
+    (5, 14)
+    """
+
+    def __init__(self, grid, resolution, origin=(0.0, 0.0), params=None):
+        self.params = params if params is not None else CostmapParams()
+        self.params.validate()
+        grid = np.asarray(grid)
+        if grid.ndim != 2 or grid.size == 0:
+            raise ValueError(f'occupancy grid must be a non-empty 2-D array, got shape {grid.shape}')
+        if not (resolution > 0.0 and math.isfinite(resolution)):
+            raise ValueError(f'resolution must be a positive number of metres, got {resolution!r}')
+        self.grid = grid.astype(np.int16)
+        bad = (self.grid < -1) | (self.grid > 100)
+        if bad.any():
+            row, col = np.argwhere(bad)[0]
+            raise ValueError(f'occupancy values must be -1 or 0..100, got {self.grid[row, col]} at cell '
+                             f'(col {col}, row {row})')
+        self.resolution = float(resolution)
+        self.origin = (float(origin[0]), float(origin[1]))
+        self.height, self.width = self.grid.shape
+        p = self.params
+        self.robot_radius = (p.robot_radius_m if p.robot_radius_m is not None
+                             else load_robot().circumscribed_radius)
+        self.unknown = self.grid < 0
+        self.occupied = self.grid >= int(p.occupied_threshold)
+        not_occupied = (~self.occupied).astype(np.uint8)
+        if self.occupied.any():
+            self.distance = cv2.distanceTransform(not_occupied, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(
+                np.float64) * self.resolution
+        else:
+            self.distance = np.full(self.grid.shape, np.inf)
+        self.lethal = self.occupied | (self.distance <= self.robot_radius)
+        if not p.allow_unknown:
+            self.lethal |= self.unknown
+        cost = np.exp(-p.cost_scaling_factor * np.maximum(self.distance - self.robot_radius, 0.0))
+        cost[self.distance > p.inflation_radius_m] = 0.0
+        cost[self.lethal] = 1.0
+        self.cost = cost
+        self._components = None
+        self._search_cache = {}
+
+    # Coordinates -------------------------------------------------------------------------------------------------
+    def world_to_cell(self, x, y):
+        """Cell (col, row) containing the world point (x, y) in the map frame; may be outside the grid."""
+        return (int(math.floor((x - self.origin[0]) / self.resolution)),
+                int(math.floor((y - self.origin[1]) / self.resolution)))
+
+    def cell_to_world(self, col, row):
+        """Centre (x, y) in metres of cell (col, row)."""
+        return (self.origin[0] + (col + 0.5) * self.resolution, self.origin[1] + (row + 0.5) * self.resolution)
+
+    def cells_to_world(self, cells):
+        """Centres of an (N, 2) array of (col, row) cells as an (N, 2) float array."""
+        cells = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        return np.column_stack([self.origin[0] + (cells[:, 0] + 0.5) * self.resolution,
+                                self.origin[1] + (cells[:, 1] + 0.5) * self.resolution])
+
+    def in_bounds(self, col, row):
+        return 0 <= col < self.width and 0 <= row < self.height
+
+    def is_lethal_world(self, x, y):
+        """True when (x, y) is in a lethal cell or outside the grid."""
+        col, row = self.world_to_cell(x, y)
+        return not self.in_bounds(col, row) or bool(self.lethal[row, col])
+
+    def clearance_world(self, x, y):
+        """Distance (m) from (x, y)'s cell centre to the nearest occupied cell centre (0 outside the grid)."""
+        col, row = self.world_to_cell(x, y)
+        if not self.in_bounds(col, row):
+            return 0.0
+        return float(self.distance[row, col])
+
+    # Search helpers ----------------------------------------------------------------------------------------------
+    def components(self):
+        """8-connected labels of the non-lethal cells (0 = lethal), computed once; used for reachability."""
+        if self._components is None:
+            free = (~self.lethal).astype(np.uint8)
+            _, labels = cv2.connectedComponents(free, connectivity=8)
+            self._components = labels
+        return self._components
+
+    def search_cache(self, cost_weight):
+        """Flat per-cell lists for the A* inner loop (see astar.py), built once per cost weight."""
+        key = float(cost_weight)
+        if key not in self._search_cache:
+            padded = np.ones((self.height + 2, self.width + 2), bool)  # a lethal border: no bounds checks
+            padded[1:-1, 1:-1] = self.lethal
+            cost = np.zeros(padded.shape)
+            cost[1:-1, 1:-1] = self.cost
+            half_straight = 0.5 * (1.0 + key * cost)
+            rows, cols = np.divmod(np.arange(padded.size), self.width + 2)
+            self._search_cache[key] = {
+                'width': self.width + 2,
+                'blocked': bytes(padded.astype(np.uint8).ravel()),
+                'half_straight': half_straight.ravel().tolist(),
+                'half_diagonal': (math.sqrt(2.0) * half_straight).ravel().tolist(),
+                'diagonal_steps': (self.width + 3, self.width + 1, -self.width - 1, -self.width - 3),
+                'xs': cols.astype(np.float64),  # padded cell coordinates, for the heuristic
+                'ys': rows.astype(np.float64),
+                'inf': np.full(padded.size, np.inf).tobytes(),
+                'minus_one': np.full(padded.size, -1, np.int32).tobytes(),
+            }
+            cache = self._search_cache[key]
+            cache['half_diagonal_out'] = diagonal_half_costs(cache, cache['blocked'])
+        return self._search_cache[key]
+
+    def to_occupancy_values(self):
+        """Costmap as int8 0..100 values for an OccupancyGrid (rviz's costmap colour scheme): 100 lethal,
+        99 inflated-lethal, 1..98 decaying cost, 0 free, -1 unknown (when unknown cells are not lethal)."""
+        values = np.round(self.cost * 98.0).astype(np.int8)
+        values[self.lethal] = 99
+        values[self.occupied] = 100
+        if self.params.allow_unknown:
+            values[self.unknown] = -1
+        return values

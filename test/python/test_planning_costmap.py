@@ -1,0 +1,84 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Costmap: inflation by the circumscribed radius, exponential decay, unknown space, coordinates, bad input."""
+import math
+
+import numpy as np
+import pytest
+
+from alandr.planning.costmap import Costmap, CostmapParams
+from alandr.robot import load_robot
+
+
+def one_obstacle(value=100):
+    grid = np.zeros((41, 41), np.int8)
+    grid[20, 20] = value
+    return grid
+
+
+def test_lethal_disc_is_the_circumscribed_radius_by_default():
+    cm = Costmap(one_obstacle(), 0.05)
+    radius = load_robot().circumscribed_radius
+    assert cm.robot_radius == pytest.approx(radius)
+    rows, cols = np.mgrid[0:41, 0:41]
+    d = np.hypot(rows - 20, cols - 20) * 0.05
+    assert np.array_equal(cm.lethal, d <= radius + 1e-9)
+
+
+def test_cost_decays_exponentially_beyond_the_radius_and_vanishes_at_the_inflation_radius():
+    p = CostmapParams(robot_radius_m=0.2, inflation_radius_m=0.6, cost_scaling_factor=5.0)
+    cm = Costmap(one_obstacle(), 0.05, params=p)
+    for cells in (5, 6, 8, 11):  # 0.25, 0.30, 0.40, 0.55 m from the obstacle along a row
+        d = cells * 0.05
+        assert cm.cost[20, 20 + cells] == pytest.approx(math.exp(-5.0 * (d - 0.2)), rel=1e-6)
+    assert cm.cost[20, 20 + 13] == 0.0 and cm.cost[20, 20 + 4] == 1.0
+    assert np.all(np.diff(cm.cost[20, 24:34]) <= 0)
+
+
+def test_occupied_threshold_and_unknown_space():
+    grid = np.zeros((10, 10), np.int8)
+    grid[2, 2], grid[2, 7], grid[7, 7] = 64, 65, -1
+    p = CostmapParams(robot_radius_m=0.0, inflation_radius_m=0.0)
+    cm = Costmap(grid, 0.1, params=p)
+    assert not cm.occupied[2, 2] and cm.occupied[2, 7]
+    assert cm.lethal[7, 7], 'unknown is lethal by default'
+    assert not cm.lethal[6, 7], 'unknown space is not inflated'
+    cm2 = Costmap(grid, 0.1, params=CostmapParams(robot_radius_m=0.0, inflation_radius_m=0.0, allow_unknown=True))
+    assert not cm2.lethal[7, 7]
+    assert cm2.to_occupancy_values()[7, 7] == -1 and cm2.to_occupancy_values()[2, 7] == 100
+
+
+def test_world_cell_conversions_at_centres_and_borders():
+    cm = Costmap(np.zeros((10, 20), np.int8), 0.5, origin=(-2.0, 1.0), params=CostmapParams(robot_radius_m=0.1))
+    assert cm.world_to_cell(-2.0, 1.0) == (0, 0)
+    assert cm.world_to_cell(-2.0 + 0.49999, 1.0 + 0.49999) == (0, 0)
+    assert cm.world_to_cell(-1.5, 1.5) == (1, 1)
+    assert cm.world_to_cell(-2.0001, 1.0) == (-1, 0) and not cm.in_bounds(-1, 0)
+    assert cm.world_to_cell(8.0, 6.0) == (20, 10) and not cm.in_bounds(20, 10)
+    assert cm.in_bounds(19, 9)
+    assert cm.cell_to_world(0, 0) == (-1.75, 1.25)
+    assert cm.is_lethal_world(-3.0, 2.0), 'outside the map counts as lethal'
+
+
+@pytest.mark.parametrize('grid, res, message', [
+    (np.zeros((0, 5)), 0.05, 'non-empty'),
+    (np.zeros(5), 0.05, '2-D'),
+    (np.zeros((4, 4)), 0.0, 'resolution'),
+    (np.full((4, 4), 101), 0.05, '101'),
+])
+def test_bad_input_is_refused_with_a_message(grid, res, message):
+    with pytest.raises(ValueError, match=message):
+        Costmap(grid, res, params=CostmapParams(robot_radius_m=0.1))
+
+
+def test_bad_params_are_refused():
+    with pytest.raises(ValueError, match='cost_scaling_factor'):
+        Costmap(np.zeros((4, 4)), 0.05, params=CostmapParams(cost_scaling_factor=-1.0))
+
+
+def test_components_split_by_a_wall():
+    grid = np.zeros((20, 20), np.int8)
+    grid[:, 10] = 100
+    cm = Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.1))
+    labels = cm.components()
+    assert labels[5, 2] > 0 and labels[5, 17] > 0 and labels[5, 2] != labels[5, 17]
+    assert labels[5, 10] == 0

@@ -1,0 +1,74 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Node-side helpers of the navigation nodes, without a ROS master: action classes, map and path conversions, tf."""
+import math
+
+import numpy as np
+import pytest
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from nav_msgs.msg import OccupancyGrid
+
+from alandr.nodes import nav_common
+from alandr.nodes.planner_node import costmap_from_message
+from alandr.planning.costmap import CostmapParams
+
+
+def grid_message(width=20, height=10, yaw=0.0):
+    msg = OccupancyGrid()
+    msg.header.frame_id = 'map'
+    msg.info.resolution = 0.1
+    msg.info.width, msg.info.height = width, height
+    msg.info.origin.position.x, msg.info.origin.position.y = -1.0, 2.0
+    nav_common.set_yaw(msg.info.origin.orientation, yaw)
+    data = np.zeros((height, width), np.int8)
+    data[:, 12] = 100
+    data[0, 0] = -1
+    msg.data = data.ravel().tolist()
+    return msg
+
+
+def test_costmap_from_an_occupancy_grid_message():
+    cm = costmap_from_message(grid_message(), CostmapParams(robot_radius_m=0.2))
+    assert (cm.width, cm.height, cm.resolution, cm.origin) == (20, 10, 0.1, (-1.0, 2.0))
+    assert cm.occupied[5, 12] and cm.unknown[0, 0]
+    assert cm.is_lethal_world(-1.0 + 1.05, 2.5) and not cm.is_lethal_world(-1.0 + 0.55, 2.5)
+
+
+def test_rotated_or_inconsistent_maps_are_refused():
+    with pytest.raises(ValueError, match='rotated'):
+        costmap_from_message(grid_message(yaw=0.3), CostmapParams(robot_radius_m=0.2))
+    bad = grid_message()
+    bad.data = bad.data[:-1]
+    with pytest.raises(ValueError, match='199 cells, expected 20 x 10'):
+        costmap_from_message(bad, CostmapParams(robot_radius_m=0.2))
+
+
+def test_path_message_headings_and_final_yaw():
+    msg = nav_common.path_message(np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), 'map', rospy.Time(0), 3.0)
+    yaws = [nav_common.yaw_from_quaternion(p.pose.orientation) for p in msg.poses]
+    assert yaws == pytest.approx([math.pi / 2, 0.0, 3.0])
+    msg = nav_common.path_message(np.array([[0.0, 0.0], [1.0, 0.0]]), 'map', rospy.Time(0), headings=[0.7, 0.7])
+    assert nav_common.yaw_from_quaternion(msg.poses[0].pose.orientation) == pytest.approx(0.7)
+
+
+def test_poses_in_another_frame_are_transformed_with_tf():
+    rospy.rostime.set_rostime_initialized(True)  # wall-clock rospy time without init_node (no master in pytest)
+    buffer = tf2_ros.Buffer(debug=False)  # no tf2_frames service: no master needed
+    t = TransformStamped()
+    t.header.frame_id, t.child_frame_id = 'map', 'world'
+    t.transform.translation.x, t.transform.translation.y = 1.0, 2.0
+    nav_common.set_yaw(t.transform.rotation, math.pi / 2)
+    buffer.set_transform_static(t, 'test')
+    goal = PoseStamped()
+    goal.header.frame_id = 'world'
+    goal.pose.position.x = 1.0
+    nav_common.set_yaw(goal.pose.orientation, 0.25)
+    x, y, yaw = nav_common.pose_in(buffer, goal, 'map', 0.1)
+    assert (x, y, yaw) == pytest.approx((1.0, 3.0, math.pi / 2 + 0.25))
+    goal.pose.orientation.w = 0.0
+    goal.pose.orientation.z = 0.0
+    assert nav_common.pose_in(buffer, goal, 'map', 0.1)[2] is None, 'all-zero orientation: no yaw'
+    goal.header.frame_id = 'nowhere'
+    with pytest.raises(nav_common.PoseUnavailable, match='nowhere'):
+        nav_common.pose_in(buffer, goal, 'map', 0.0)
