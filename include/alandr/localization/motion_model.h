@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Odometry motion model: sample_motion_model_odometry, Prob. Robotics (Thrun, Burgard, Fox 2005) p. 136, Table 5.6.
+//
+// The odometry increment from odom_prev to odom_now is split into a rotation delta_rot1 towards the direction of
+// travel, a translation delta_trans and a final rotation delta_rot2. Each is perturbed by zero-mean Gaussian noise
+// whose variance grows with the motion (alpha1: rotation from rotation, alpha2: rotation from translation, alpha3:
+// translation from translation, alpha4: translation from rotation), and the noisy increment is applied to the
+// particle's own heading. As in ROS amcl (and nav2's differential_motion_model.cpp), the rotation noise of a backwards
+// move is measured from the reversed direction, and delta_rot1 is zero for a move shorter than 1 cm so that a turn in
+// place does not inject a spurious large rotation.
+#ifndef ALANDR_LOCALIZATION_MOTION_MODEL_H
+#define ALANDR_LOCALIZATION_MOTION_MODEL_H
+
+#include <random>
+#include <vector>
+
+#include "alandr/common/pose2d.h"
+#include "alandr/localization/particle.h"
+
+namespace alandr
+{
+namespace localization
+{
+/// Noise of the odometry model (amcl's odom_alpha1..4), unitless variance gains.
+struct OdometryMotionParams
+{
+  double alpha1 = 0.2;  ///< rotation noise from rotation
+  double alpha2 = 0.2;  ///< rotation noise from translation
+  double alpha3 = 0.2;  ///< translation noise from translation
+  double alpha4 = 0.2;  ///< translation noise from rotation
+};
+
+/// The decomposition of an odometry increment (Prob. Robotics p. 136, lines 2-4) and the noise standard deviations
+/// of its three parts (lines 5-7; the book writes them as variances). Exposed for tests and diagnostics.
+struct OdometryIncrement
+{
+  double rot1 = 0.0;   ///< rad
+  double trans = 0.0;  ///< m
+  double rot2 = 0.0;   ///< rad
+  double sigma_rot1 = 0.0, sigma_trans = 0.0, sigma_rot2 = 0.0;
+};
+
+/// Decomposes the motion from odom_prev to odom_now (both odom-frame poses of the base). Example: from (0, 0, 0)
+/// to (1, 1, pi/2): rot1 = pi/4, trans = sqrt(2), rot2 = pi/4.
+OdometryIncrement decomposeOdometry(const Pose2D& odom_prev, const Pose2D& odom_now,
+                                    const OdometryMotionParams& params);
+
+/// A motion model moves one pose hypothesis by a random sample of the motion the odometry reports.
+class MotionModel
+{
+public:
+  virtual ~MotionModel() = default;
+  /// Returns a sample of the pose reached from `pose` (map frame) given the odometry poses before and after.
+  virtual Pose2D sample(const Pose2D& pose, const Pose2D& odom_prev, const Pose2D& odom_now,
+                        std::mt19937& rng) const = 0;
+  /// Moves every particle by its own sample (the filter's prediction step). The default calls sample() per particle.
+  virtual void sampleAll(std::vector<Particle>& particles, const Pose2D& odom_prev, const Pose2D& odom_now,
+                         std::mt19937& rng) const;
+};
+
+class OdometryMotionModel : public MotionModel
+{
+public:
+  explicit OdometryMotionModel(const OdometryMotionParams& params = OdometryMotionParams());
+  Pose2D sample(const Pose2D& pose, const Pose2D& odom_prev, const Pose2D& odom_now, std::mt19937& rng) const override;
+  /// Decomposes the increment once and samples it for every particle.
+  void sampleAll(std::vector<Particle>& particles, const Pose2D& odom_prev, const Pose2D& odom_now,
+                 std::mt19937& rng) const override;
+  /// Applies one noisy sample of a decomposed increment to `pose` (lines 5-10 of Table 5.6).
+  static Pose2D sampleIncrement(const Pose2D& pose, const OdometryIncrement& inc, std::mt19937& rng);
+  const OdometryMotionParams& params() const
+  {
+    return params_;
+  }
+
+private:
+  OdometryMotionParams params_;
+};
+}  // namespace localization
+}  // namespace alandr
+
+#endif  // ALANDR_LOCALIZATION_MOTION_MODEL_H

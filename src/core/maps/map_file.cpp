@@ -1,0 +1,575 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "alandr/maps/map_file.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace alandr
+{
+namespace maps
+{
+namespace
+{
+std::string trim(const std::string& s)
+{
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b])))
+  {
+    ++b;
+  }
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1])))
+  {
+    --e;
+  }
+  return s.substr(b, e - b);
+}
+
+/// Drops a trailing "# comment" that is not inside quotes (YAML needs whitespace before '#').
+std::string stripComment(const std::string& line)
+{
+  char quote = 0;
+  for (size_t i = 0; i < line.size(); ++i)
+  {
+    const char c = line[i];
+    if (quote)
+    {
+      if (c == quote)
+      {
+        quote = 0;
+      }
+    }
+    else if (c == '\'' || c == '"')
+    {
+      quote = c;
+    }
+    else if (c == '#' && (i == 0 || std::isspace(static_cast<unsigned char>(line[i - 1]))))
+    {
+      return line.substr(0, i);
+    }
+  }
+  return line;
+}
+
+std::string unquote(const std::string& v)
+{
+  if (v.size() >= 2 && (v.front() == '\'' || v.front() == '"') && v.back() == v.front())
+  {
+    return v.substr(1, v.size() - 2);
+  }
+  return v;
+}
+
+std::string fieldError(const std::string& source, const std::string& key, const std::string& what)
+{
+  return "map file '" + source + "': field '" + key + "': " + what;
+}
+
+bool parseDouble(const std::string& text, double& out)
+{
+  const std::string t = trim(text);
+  if (t.empty())
+  {
+    return false;
+  }
+  char* end = nullptr;
+  out = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size() && std::isfinite(out);
+}
+
+double numberField(const std::map<std::string, std::string>& kv, const std::string& key, const std::string& source)
+{
+  auto it = kv.find(key);
+  if (it == kv.end())
+  {
+    throw MapFileError("map file '" + source + "': missing field '" + key + "'");
+  }
+  double v;
+  if (!parseDouble(unquote(it->second), v))
+  {
+    throw MapFileError(fieldError(source, key, "expected a number, got '" + it->second + "'"));
+  }
+  return v;
+}
+
+std::string dirName(const std::string& path)
+{
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+}
+
+std::string baseName(const std::string& path)
+{
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+/// Reads the next header token of a PGM, skipping whitespace and '#' comments. Returns false at end of data.
+bool pgmToken(const std::string& data, size_t& pos, std::string& token)
+{
+  while (pos < data.size())
+  {
+    const char c = data[pos];
+    if (c == '#')
+    {
+      while (pos < data.size() && data[pos] != '\n' && data[pos] != '\r')
+      {
+        ++pos;
+      }
+    }
+    else if (std::isspace(static_cast<unsigned char>(c)))
+    {
+      ++pos;
+    }
+    else
+    {
+      break;
+    }
+  }
+  const size_t start = pos;
+  while (pos < data.size() && !std::isspace(static_cast<unsigned char>(data[pos])) && data[pos] != '#')
+  {
+    ++pos;
+  }
+  token = data.substr(start, pos - start);
+  return !token.empty();
+}
+
+int pgmInt(const std::string& data, size_t& pos, const std::string& path, const char* what)
+{
+  std::string token;
+  if (!pgmToken(data, pos, token))
+  {
+    throw MapFileError("image file '" + path + "': truncated header, missing " + what);
+  }
+  for (char c : token)
+  {
+    if (!std::isdigit(static_cast<unsigned char>(c)))
+    {
+      throw MapFileError("image file '" + path + "': " + what + " is not a number: '" + token + "'");
+    }
+  }
+  if (token.size() > 9)
+  {
+    throw MapFileError("image file '" + path + "': " + what + " too large: '" + token + "'");
+  }
+  return std::stoi(token);
+}
+}  // namespace
+
+MapMetadata parseMapYaml(const std::string& text, const std::string& source)
+{
+  std::map<std::string, std::string> kv;
+  std::istringstream in(text);
+  std::string raw;
+  int line_no = 0;
+  while (std::getline(in, raw))
+  {
+    ++line_no;
+    const std::string line = trim(stripComment(raw));
+    if (line.empty() || line == "---" || line == "...")
+    {
+      continue;
+    }
+    if (std::isspace(static_cast<unsigned char>(raw[0])))
+    {
+      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
+                         ": nested or indented entries are not part of the map_server format: '" + line + "'");
+    }
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos || colon == 0)
+    {
+      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
+                         ": expected 'key: value', got '" + line + "'");
+    }
+    const std::string key = unquote(trim(line.substr(0, colon)));
+    const std::string value = trim(line.substr(colon + 1));
+    if (kv.count(key))
+    {
+      throw MapFileError(fieldError(source, key, "appears twice (line " + std::to_string(line_no) + ")"));
+    }
+    kv[key] = value;
+  }
+
+  MapMetadata meta;
+  auto image = kv.find("image");
+  if (image == kv.end())
+  {
+    throw MapFileError("map file '" + source + "': missing field 'image'");
+  }
+  meta.image = unquote(image->second);
+  if (meta.image.empty())
+  {
+    throw MapFileError(fieldError(source, "image", "is empty"));
+  }
+  meta.image_path = meta.image.front() == '/' ? meta.image : dirName(source) + meta.image;
+
+  meta.resolution = numberField(kv, "resolution", source);
+  if (!(meta.resolution > 0.0))
+  {
+    throw MapFileError(fieldError(source, "resolution", "expected a number > 0, got '" + kv["resolution"] + "'"));
+  }
+
+  auto origin = kv.find("origin");
+  if (origin == kv.end())
+  {
+    throw MapFileError("map file '" + source + "': missing field 'origin'");
+  }
+  {
+    const std::string v = origin->second;
+    if (v.size() < 2 || v.front() != '[' || v.back() != ']')
+    {
+      throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw], got '" + v + "'"));
+    }
+    std::vector<double> numbers;
+    std::istringstream items(v.substr(1, v.size() - 2));
+    std::string item;
+    while (std::getline(items, item, ','))
+    {
+      double d;
+      if (!parseDouble(item, d))
+      {
+        throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw] numbers, got '" + v + "'"));
+      }
+      numbers.push_back(d);
+    }
+    if (numbers.size() != 3)
+    {
+      throw MapFileError(
+          fieldError(source, "origin",
+                     "expected 3 numbers [x, y, yaw], got " + std::to_string(numbers.size()) + " in '" + v + "'"));
+    }
+    meta.origin = Pose2D(numbers[0], numbers[1], numbers[2]);
+  }
+
+  auto negate = kv.find("negate");
+  if (negate == kv.end())
+  {
+    throw MapFileError("map file '" + source + "': missing field 'negate'");
+  }
+  {
+    const std::string v = unquote(negate->second);
+    if (v == "0" || v == "false" || v == "False")
+    {
+      meta.negate = false;
+    }
+    else if (v == "1" || v == "true" || v == "True")
+    {
+      meta.negate = true;
+    }
+    else
+    {
+      throw MapFileError(fieldError(source, "negate", "expected 0 or 1, got '" + negate->second + "'"));
+    }
+  }
+
+  meta.occupied_thresh = numberField(kv, "occupied_thresh", source);
+  meta.free_thresh = numberField(kv, "free_thresh", source);
+  if (meta.occupied_thresh < 0.0 || meta.occupied_thresh > 1.0)
+  {
+    throw MapFileError(
+        fieldError(source, "occupied_thresh", "expected a value in [0, 1], got '" + kv["occupied_thresh"] + "'"));
+  }
+  if (meta.free_thresh < 0.0 || meta.free_thresh > 1.0)
+  {
+    throw MapFileError(
+        fieldError(source, "free_thresh", "expected a value in [0, 1], got '" + kv["free_thresh"] + "'"));
+  }
+  if (meta.free_thresh >= meta.occupied_thresh)
+  {
+    throw MapFileError(
+        fieldError(source, "free_thresh",
+                   "must be below occupied_thresh (" + kv["free_thresh"] + " >= " + kv["occupied_thresh"] + ")"));
+  }
+
+  auto mode = kv.find("mode");
+  if (mode != kv.end())
+  {
+    const std::string v = unquote(mode->second);
+    if (v == "trinary")
+    {
+      meta.mode = MapMode::TRINARY;
+    }
+    else if (v == "scale")
+    {
+      meta.mode = MapMode::SCALE;
+    }
+    else if (v == "raw")
+    {
+      meta.mode = MapMode::RAW;
+    }
+    else
+    {
+      throw MapFileError(fieldError(source, "mode", "expected trinary, scale or raw, got '" + mode->second + "'"));
+    }
+  }
+  return meta;
+}
+
+MapMetadata readMapYaml(const std::string& yaml_path)
+{
+  std::ifstream f(yaml_path, std::ios::binary);
+  if (!f)
+  {
+    throw MapFileError("map file '" + yaml_path + "': cannot open");
+  }
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return parseMapYaml(ss.str(), yaml_path);
+}
+
+GrayImage readPgm(const std::string& path)
+{
+  std::ifstream f(path, std::ios::binary);
+  if (!f)
+  {
+    throw MapFileError("image file '" + path + "': cannot open");
+  }
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  const std::string data = ss.str();
+  if (data.size() < 2 || data[0] != 'P' || (data[1] != '5' && data[1] != '2'))
+  {
+    throw MapFileError("image file '" + path + "': not a PGM (expected magic P5 or P2, got '" + data.substr(0, 2) +
+                       "')");
+  }
+  const bool binary = data[1] == '5';
+  size_t pos = 2;
+  GrayImage img;
+  img.width = pgmInt(data, pos, path, "width");
+  img.height = pgmInt(data, pos, path, "height");
+  const int maxval = pgmInt(data, pos, path, "maxval");
+  if (img.width <= 0 || img.height <= 0)
+  {
+    throw MapFileError("image file '" + path + "': empty image (" + std::to_string(img.width) + " x " +
+                       std::to_string(img.height) + ")");
+  }
+  if (maxval <= 0 || maxval > 65535)
+  {
+    throw MapFileError("image file '" + path + "': maxval " + std::to_string(maxval) + " outside 1..65535");
+  }
+  const size_t count = static_cast<size_t>(img.width) * static_cast<size_t>(img.height);
+  img.pixels.resize(count);
+  auto scale = [maxval](int v) { return static_cast<uint8_t>((v * 255 + maxval / 2) / maxval); };
+  if (binary)
+  {
+    // Exactly one whitespace byte separates maxval from the raster.
+    if (pos >= data.size() || !std::isspace(static_cast<unsigned char>(data[pos])))
+    {
+      throw MapFileError("image file '" + path + "': truncated: no pixel data after the header");
+    }
+    ++pos;
+    const size_t bytes_per_pixel = maxval > 255 ? 2 : 1;
+    const size_t need = count * bytes_per_pixel;
+    if (data.size() - pos < need)
+    {
+      throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(need) +
+                         " bytes, got " + std::to_string(data.size() - pos));
+    }
+    for (size_t i = 0; i < count; ++i)
+    {
+      int v;
+      if (bytes_per_pixel == 1)
+      {
+        v = static_cast<unsigned char>(data[pos + i]);
+      }
+      else
+      {
+        v = (static_cast<unsigned char>(data[pos + 2 * i]) << 8) | static_cast<unsigned char>(data[pos + 2 * i + 1]);
+      }
+      if (v > maxval)
+      {
+        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + std::to_string(v) +
+                           " exceeds maxval " + std::to_string(maxval));
+      }
+      img.pixels[i] = maxval == 255 ? static_cast<uint8_t>(v) : scale(v);
+    }
+  }
+  else
+  {
+    for (size_t i = 0; i < count; ++i)
+    {
+      std::string token;
+      if (!pgmToken(data, pos, token))
+      {
+        throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(count) +
+                           " values, got " + std::to_string(i));
+      }
+      int v = -1;
+      if (token.size() <= 6 && token.find_first_not_of("0123456789") == std::string::npos)
+      {
+        v = std::stoi(token);
+      }
+      if (v < 0)
+      {
+        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value '" + token +
+                           "' is not a number in 0.." + std::to_string(maxval));
+      }
+      if (v > maxval)
+      {
+        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + token +
+                           " exceeds maxval " + std::to_string(maxval));
+      }
+      img.pixels[i] = maxval == 255 ? static_cast<uint8_t>(v) : scale(v);
+    }
+  }
+  return img;
+}
+
+void writePgm(const std::string& path, const GrayImage& image, const std::string& comment)
+{
+  std::ofstream f(path, std::ios::binary);
+  if (!f)
+  {
+    throw MapFileError("image file '" + path + "': cannot write");
+  }
+  f << "P5\n";
+  if (!comment.empty())
+  {
+    f << "# " << comment << "\n";
+  }
+  f << image.width << " " << image.height << "\n255\n";
+  f.write(reinterpret_cast<const char*>(image.pixels.data()), static_cast<std::streamsize>(image.pixels.size()));
+  if (!f)
+  {
+    throw MapFileError("image file '" + path + "': write failed");
+  }
+}
+
+OccupancyMap imageToMap(const GrayImage& image, const MapMetadata& meta)
+{
+  if (image.width <= 0 || image.height <= 0 ||
+      image.pixels.size() != static_cast<size_t>(image.width) * static_cast<size_t>(image.height))
+  {
+    throw MapFileError("image file '" + meta.image_path + "': empty or inconsistent image");
+  }
+  OccupancyMap map;
+  map.width = image.width;
+  map.height = image.height;
+  map.resolution = meta.resolution;
+  map.origin = meta.origin;
+  map.data.assign(image.pixels.size(), CELL_UNKNOWN);
+  for (int row = 0; row < image.height; ++row)
+  {
+    const int cy = image.height - 1 - row;
+    for (int cx = 0; cx < image.width; ++cx)
+    {
+      int v = image.pixels[static_cast<size_t>(row) * image.width + cx];
+      if (meta.negate)
+      {
+        v = 255 - v;
+      }
+      int8_t value;
+      if (meta.mode == MapMode::RAW)
+      {
+        value = static_cast<int8_t>(v);
+      }
+      else
+      {
+        const double occ = (255.0 - v) / 255.0;
+        if (occ > meta.occupied_thresh)
+        {
+          value = CELL_OCCUPIED;
+        }
+        else if (occ < meta.free_thresh)
+        {
+          value = CELL_FREE;
+        }
+        else if (meta.mode == MapMode::TRINARY)
+        {
+          value = CELL_UNKNOWN;
+        }
+        else
+        {
+          const double ratio = (occ - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh);
+          value = static_cast<int8_t>(1 + 98 * ratio);
+        }
+      }
+      map.data[static_cast<size_t>(cy) * map.width + cx] = value;
+    }
+  }
+  return map;
+}
+
+OccupancyMap loadMap(const std::string& yaml_path)
+{
+  const MapMetadata meta = readMapYaml(yaml_path);
+  GrayImage image;
+  try
+  {
+    image = readPgm(meta.image_path);
+  }
+  catch (const MapFileError& e)
+  {
+    throw MapFileError(fieldError(yaml_path, "image", e.what()));
+  }
+  return imageToMap(image, meta);
+}
+
+GrayImage mapToImage(const OccupancyMap& map, const SaveThresholds& thresholds)
+{
+  GrayImage img;
+  img.width = map.width;
+  img.height = map.height;
+  img.pixels.resize(map.data.size());
+  for (int cy = 0; cy < map.height; ++cy)
+  {
+    const int row = map.height - 1 - cy;
+    for (int cx = 0; cx < map.width; ++cx)
+    {
+      const int v = map.at(cx, cy);
+      uint8_t pixel = 205;
+      if (v >= 0 && v <= thresholds.free)
+      {
+        pixel = 254;
+      }
+      else if (v >= thresholds.occupied)
+      {
+        pixel = 0;
+      }
+      img.pixels[static_cast<size_t>(row) * map.width + cx] = pixel;
+    }
+  }
+  return img;
+}
+
+std::string saveMap(const OccupancyMap& map, const std::string& base_path, const SaveThresholds& thresholds)
+{
+  if (map.width <= 0 || map.height <= 0 || map.data.size() != static_cast<size_t>(map.width) * map.height ||
+      !(map.resolution > 0.0))
+  {
+    throw MapFileError("map file '" + base_path + ".yaml': refusing to save an empty or inconsistent map (" +
+                       std::to_string(map.width) + " x " + std::to_string(map.height) + ", " +
+                       std::to_string(map.data.size()) + " cells, resolution " + std::to_string(map.resolution) + ")");
+  }
+  const std::string pgm_path = base_path + ".pgm";
+  const std::string yaml_path = base_path + ".yaml";
+  char comment[64];
+  std::snprintf(comment, sizeof(comment), "CREATOR: alandr map_saver %.3f m/pix", map.resolution);
+  writePgm(pgm_path, mapToImage(map, thresholds), comment);
+
+  std::ofstream f(yaml_path);
+  if (!f)
+  {
+    throw MapFileError("map file '" + yaml_path + "': cannot write");
+  }
+  auto number = [](double v)
+  {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%f", v);
+    return std::string(buf);
+  };
+  f << "image: " << baseName(pgm_path) << "\nresolution: " << number(map.resolution) << "\norigin: ["
+    << number(map.origin.x) << ", " << number(map.origin.y) << ", " << number(map.origin.theta)
+    << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n\n";
+  if (!f)
+  {
+    throw MapFileError("map file '" + yaml_path + "': write failed");
+  }
+  return yaml_path;
+}
+}  // namespace maps
+}  // namespace alandr

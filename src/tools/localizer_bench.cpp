@@ -1,0 +1,305 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// localizer_bench: runs the AMCL-like localiser on a CARMEN log against a reference map, ROS-free.
+//
+//   localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N] [--set NAME=VALUE ...]
+//
+// Steps: (1) read the log (chained wheel odometry, corrected poses as reference only); (2) build the reference map
+// by ray casting every scan at its corrected pose into a 0.05 m grid (reference_map.h); (3) start the filter at the
+// first corrected pose and feed every scan with its chained odometry pose; (4) compare the map -> base_link pose at
+// every scan with the corrected pose. The last stdout line is one JSON object: updates, ate_rmse_m (unaligned: the map
+// is the reference frame), max_error_m, lost_fraction (scans more than 1 m off), ms_per_update_mean (thread CPU time
+// of processScan() for the scans that updated the filter, so other load on the machine does not count),
+// particles_mean, and more. --set overrides a LocalizerParams field by its amcl name (e.g. --set min_particles=500).
+// --out DIR writes DIR/trajectory.csv (scan,t,x,y,theta) and the reference map DIR/reference_map.{yaml,pgm}.
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+#include "alandr/eval/trajectory_metrics.h"
+#include "alandr/io/carmen.h"
+#include "alandr/localization/localizer.h"
+#include "alandr/localization/reference_map.h"
+#include "alandr/maps/map_file.h"
+
+namespace
+{
+using alandr::Pose2D;
+using alandr::localization::LocalizerParams;
+
+constexpr double LOST_DISTANCE_M = 1.0;
+
+/// The bench's parameters: tuned for sparse real logs (scans 0.5-0.8 m / 15-20 deg apart, 1 deg beams), where every
+/// scan is an update and the odometry noise must cover the wheel slip between scans.
+LocalizerParams benchParams()
+{
+  LocalizerParams p;
+  p.min_particles = 1000;
+  p.max_particles = 5000;
+  p.update_min_d = 0.0;
+  p.update_min_a = 0.0;
+  p.resample_interval = 1;
+  p.recovery_alpha_slow = 0.001;
+  p.recovery_alpha_fast = 0.1;
+  p.laser_model_type = "likelihood_field_prob";
+  p.laser_max_beams = 60;
+  p.laser_z_hit = 0.9;
+  p.laser_z_rand = 0.1;
+  p.laser_sigma_hit = 0.2;
+  p.laser_likelihood_max_dist = 2.0;
+  // 1 deg beams reaching several metres average the field's half-cell staircase out on these logs (same accuracy
+  // with and without), so the cheaper nearest-cell lookup is used here.
+  p.laser_likelihood_interpolate = false;
+  p.odom_alpha1 = 0.1;
+  p.odom_alpha2 = 0.05;
+  p.odom_alpha3 = 0.05;
+  p.odom_alpha4 = 0.05;
+  return p;
+}
+
+/// Sets one field by its amcl name; returns false for an unknown name or a malformed value.
+bool setParam(LocalizerParams& p, const std::string& name, const std::string& value)
+{
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  const bool numeric = end != value.c_str() && *end == '\0';
+  std::map<std::string, double*> doubles = {
+      {"kld_err", &p.kld_err},
+      {"kld_z", &p.kld_z},
+      {"update_min_d", &p.update_min_d},
+      {"update_min_a", &p.update_min_a},
+      {"recovery_alpha_slow", &p.recovery_alpha_slow},
+      {"recovery_alpha_fast", &p.recovery_alpha_fast},
+      {"laser_z_hit", &p.laser_z_hit},
+      {"laser_z_rand", &p.laser_z_rand},
+      {"laser_sigma_hit", &p.laser_sigma_hit},
+      {"laser_likelihood_max_dist", &p.laser_likelihood_max_dist},
+      {"laser_min_range", &p.laser_min_range},
+      {"laser_max_range", &p.laser_max_range},
+      {"laser_sigma_hit_max", &p.laser_sigma_hit_max},
+      {"resample_min_ess", &p.resample_min_ess},
+      {"odom_alpha1", &p.odom_alpha1},
+      {"odom_alpha2", &p.odom_alpha2},
+      {"odom_alpha3", &p.odom_alpha3},
+      {"odom_alpha4", &p.odom_alpha4},
+  };
+  std::map<std::string, int*> ints = {
+      {"min_particles", &p.min_particles},
+      {"max_particles", &p.max_particles},
+      {"resample_interval", &p.resample_interval},
+      {"laser_max_beams", &p.laser_max_beams},
+  };
+  if (name == "laser_model_type")
+  {
+    p.laser_model_type = value;
+    return true;
+  }
+  if (name == "laser_likelihood_interpolate" && (value == "true" || value == "false"))
+  {
+    p.laser_likelihood_interpolate = value == "true";
+    return true;
+  }
+  if (doubles.count(name) && numeric)
+  {
+    *doubles[name] = v;
+    return true;
+  }
+  if (ints.count(name) && numeric && v == std::floor(v))
+  {
+    *ints[name] = static_cast<int>(v);
+    return true;
+  }
+  return false;
+}
+
+double threadCpuSeconds()
+{
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+int usage(const std::string& error)
+{
+  std::cerr << "localizer_bench: " << error << "\n"
+            << "usage: localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N] [--set NAME=VALUE ...]\n";
+  return 2;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string carmen_path, out_dir;
+  unsigned seed = 42;
+  double initial_sigma_xy = 0.05, initial_sigma_theta = 0.02;
+  LocalizerParams params = benchParams();
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    auto next = [&](std::string& dst)
+    {
+      if (i + 1 >= argc)
+      {
+        return false;
+      }
+      dst = argv[++i];
+      return true;
+    };
+    std::string value;
+    if (arg == "--carmen" && next(value))
+    {
+      carmen_path = value;
+    }
+    else if (arg == "--out" && next(value))
+    {
+      out_dir = value;
+    }
+    else if (arg == "--seed" && next(value))
+    {
+      seed = static_cast<unsigned>(std::strtoul(value.c_str(), nullptr, 10));
+    }
+    else if (arg == "--set" && next(value))
+    {
+      const size_t eq = value.find('=');
+      if (eq == std::string::npos || !setParam(params, value.substr(0, eq), value.substr(eq + 1)))
+      {
+        return usage("bad --set '" + value + "' (NAME=VALUE with an amcl parameter name)");
+      }
+    }
+    else if (arg == "-h" || arg == "--help")
+    {
+      return usage("help");
+    }
+    else
+    {
+      return usage("unknown or incomplete argument '" + arg + "'");
+    }
+  }
+  if (carmen_path.empty())
+  {
+    return usage("--carmen FILE is required");
+  }
+
+  try
+  {
+    const alandr::io::CarmenLog log = alandr::io::readCarmenLogFile(carmen_path);
+    for (const std::string& w : log.warnings)
+    {
+      std::cerr << "warning: " << w << "\n";
+    }
+    const Pose2D laser_in_base(log.frontlaser_offset_m, 0.0, 0.0);
+
+    alandr::localization::ReferenceMapParams map_params;
+    map_params.max_range = alandr::io::CARMEN_NO_RETURN_RANGE;
+    std::vector<alandr::localization::PosedScan> posed;
+    for (const auto& s : log.scans)
+    {
+      posed.push_back({compose(s.reference_pose, laser_in_base), &s.ranges, &s.angles});
+    }
+    const alandr::maps::OccupancyMap map = alandr::localization::buildReferenceMap(posed, map_params);
+
+    alandr::localization::Localizer localizer(map, params, std::mt19937(seed));
+    localizer.setLaserPose(laser_in_base);
+    Eigen::Matrix3d cov = Eigen::Vector3d(initial_sigma_xy * initial_sigma_xy, initial_sigma_xy * initial_sigma_xy,
+                                          initial_sigma_theta * initial_sigma_theta)
+                              .asDiagonal();
+    localizer.setInitialPose(log.scans.front().reference_pose, cov);
+
+    std::vector<Pose2D> estimate, reference;
+    std::vector<double> stamps, errors;
+    int updates = 0, lost = 0, rejected = 0;
+    double cpu_total = 0.0, particles_total = 0.0;
+    const auto wall_start = std::chrono::steady_clock::now();
+    for (const auto& s : log.scans)
+    {
+      alandr::localization::RangeScan scan;
+      scan.stamp = s.timestamp;
+      scan.ranges = s.ranges;
+      scan.angles = s.angles;
+      scan.range_min = 0.0;
+      scan.range_max = alandr::io::CARMEN_NO_RETURN_RANGE;
+      const Pose2D odom = s.has_odom ? s.odom_pose : Pose2D();
+      const double t0 = threadCpuSeconds();
+      const alandr::localization::ScanOutcome outcome = localizer.processScan(scan, odom);
+      const double dt = threadCpuSeconds() - t0;
+      if (outcome.status == alandr::localization::ScanOutcome::Status::UPDATED)
+      {
+        ++updates;
+        cpu_total += dt;
+        particles_total += outcome.particles;
+      }
+      else if (outcome.status == alandr::localization::ScanOutcome::Status::REJECTED)
+      {
+        ++rejected;
+      }
+      estimate.push_back(outcome.pose);
+      reference.push_back(s.reference_pose);
+      stamps.push_back(s.timestamp);
+      const double e = std::hypot(outcome.pose.x - s.reference_pose.x, outcome.pose.y - s.reference_pose.y);
+      errors.push_back(e);
+      lost += e > LOST_DISTANCE_M ? 1 : 0;
+    }
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const alandr::eval::TrajectoryErrors metrics = alandr::eval::evaluateTrajectory(estimate, reference);
+    double heading_sq = 0.0;
+    for (size_t i = 0; i < estimate.size(); ++i)
+    {
+      const double d = alandr::angleDiff(estimate[i].theta, reference[i].theta);
+      heading_sq += d * d;
+    }
+    std::vector<double> sorted = errors;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const double max_error = sorted.back();
+
+    if (!out_dir.empty())
+    {
+      mkdir(out_dir.c_str(), 0755);
+      std::ofstream csv(out_dir + "/trajectory.csv");
+      if (!csv)
+      {
+        throw std::runtime_error("cannot write '" + out_dir + "/trajectory.csv'");
+      }
+      csv << "scan,t,x,y,theta\n" << std::fixed;
+      for (size_t i = 0; i < estimate.size(); ++i)
+      {
+        csv << i << "," << std::setprecision(6) << stamps[i] << "," << estimate[i].x << "," << estimate[i].y << ","
+            << estimate[i].theta << "\n";
+      }
+      alandr::maps::saveMap(map, out_dir + "/reference_map");
+    }
+
+    std::ostringstream json;
+    json << std::setprecision(6);
+    json << "{\"log\": \"" << carmen_path << "\", \"scans\": " << log.scans.size() << ", \"updates\": " << updates
+         << ", \"rejected\": " << rejected << ", \"ate_rmse_m\": " << metrics.ate_unaligned_rmse_m
+         << ", \"ate_aligned_rmse_m\": " << metrics.ate_rmse_m << ", \"median_error_m\": " << median
+         << ", \"max_error_m\": " << max_error
+         << ", \"heading_rmse_deg\": " << alandr::rad2deg(std::sqrt(heading_sq / estimate.size()))
+         << ", \"lost_fraction\": " << static_cast<double>(lost) / estimate.size()
+         << ", \"ms_per_update_mean\": " << (updates ? 1e3 * cpu_total / updates : 0.0)
+         << ", \"particles_mean\": " << (updates ? particles_total / updates : 0.0) << ", \"wall_s\": " << wall_s
+         << ", \"map_cells\": [" << map.width << ", " << map.height << "], \"seed\": " << seed
+         << ", \"laser_model_type\": \"" << params.laser_model_type << "\", \"min_particles\": " << params.min_particles
+         << ", \"max_particles\": " << params.max_particles << ", \"laser_max_beams\": " << params.laser_max_beams
+         << ", \"laser_sigma_hit\": " << params.laser_sigma_hit << "}";
+    std::cout << json.str() << std::endl;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "localizer_bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,409 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The ROS-free localiser end to end on a synthetic room: tracking with drifting odometry, global localisation, update
+// gating, and scans with NaN / inf / wrong length / out-of-range values and time going backwards. Plus the reference
+// map builder of the bench.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "alandr/localization/localizer.h"
+#include "alandr/localization/reference_map.h"
+
+namespace
+{
+using alandr::PI;
+using alandr::Pose2D;
+using alandr::localization::Localizer;
+using alandr::localization::LocalizerParams;
+using alandr::localization::RangeScan;
+using alandr::localization::ScanOutcome;
+using alandr::maps::OccupancyMap;
+
+constexpr double RANGE_MAX = 8.0;
+
+void fillBox(OccupancyMap& map, double x0, double y0, double x1, double y1)
+{
+  for (int cy = 0; cy < map.height; ++cy)
+  {
+    for (int cx = 0; cx < map.width; ++cx)
+    {
+      const Eigen::Vector2d c = map.cellCenter(cx, cy);
+      if (c.x() >= x0 && c.x() <= x1 && c.y() >= y0 && c.y() <= y1)
+      {
+        map.data[static_cast<size_t>(cy) * map.width + cx] = 100;
+      }
+    }
+  }
+}
+
+/// An 8 m x 6 m room (0.05 m cells, origin at (-1, -1)) with walls and three asymmetric obstacles.
+OccupancyMap room()
+{
+  OccupancyMap map;
+  map.resolution = 0.05;
+  map.origin = Pose2D(-1.0, -1.0, 0.0);
+  map.width = 180;
+  map.height = 140;
+  map.data.assign(static_cast<size_t>(map.width) * map.height, 0);
+  fillBox(map, -1.0, -1.0, 7.95, -0.9);
+  fillBox(map, -1.0, 5.9, 7.95, 6.0);
+  fillBox(map, -1.0, -1.0, -0.9, 6.0);
+  fillBox(map, 7.85, -1.0, 7.95, 6.0);
+  fillBox(map, 2.0, 1.5, 2.6, 2.3);
+  fillBox(map, 5.0, 3.5, 5.3, 5.9);
+  fillBox(map, 0.0, 4.0, 0.9, 4.4);
+  return map;
+}
+
+/// Ranges seen from the laser at `pose` (laser = base here), by stepping each ray in quarter cells; the surface is
+/// taken half a cell behind the occupied cell's entry, inside the cell, as a mapped wall's endpoints lie.
+RangeScan simulate(const OccupancyMap& map, const Pose2D& pose, double stamp, int beams = 181)
+{
+  RangeScan scan;
+  scan.stamp = stamp;
+  scan.range_min = 0.05;
+  scan.range_max = RANGE_MAX;
+  for (int i = 0; i < beams; ++i)
+  {
+    const double a = -PI / 2 + PI * i / (beams - 1);
+    double r = std::numeric_limits<double>::infinity();
+    for (double d = 0.0; d < RANGE_MAX; d += map.resolution / 4)
+    {
+      int cx, cy;
+      map.worldToCell(alandr::transformPoint(pose, Eigen::Vector2d(d * std::cos(a), d * std::sin(a))), cx, cy);
+      if (!map.contains(cx, cy) || map.at(cx, cy) > 50)
+      {
+        r = d + map.resolution / 2;
+        break;
+      }
+    }
+    scan.angles.push_back(a);
+    scan.ranges.push_back(r);
+  }
+  return scan;
+}
+
+/// A loop around the central obstacle, 2 cm / 10 Hz steps.
+std::vector<Pose2D> loopPath()
+{
+  std::vector<Pose2D> path;
+  const std::vector<Eigen::Vector2d> corners = {{0.5, 0.5}, {6.5, 0.5}, {6.5, 3.0}, {3.5, 3.2}, {0.5, 3.0}, {0.5, 0.5}};
+  for (size_t k = 0; k + 1 < corners.size(); ++k)
+  {
+    const Eigen::Vector2d a = corners[k], b = corners[k + 1];
+    const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+    if (!path.empty())
+    {
+      // Turn in place towards the next leg.
+      const double start = path.back().theta;
+      const double turn = alandr::angleDiff(heading, start);
+      for (int i = 1; i <= 10; ++i)
+      {
+        path.emplace_back(a.x(), a.y(), alandr::normalizeAngle(start + turn * i / 10.0));
+      }
+    }
+    const int steps = static_cast<int>((b - a).norm() / 0.02);
+    for (int i = 0; i <= steps; ++i)
+    {
+      const Eigen::Vector2d p = a + (b - a) * i / steps;
+      path.emplace_back(p.x(), p.y(), heading);
+    }
+  }
+  return path;
+}
+
+/// Odometry that drifts: 3 % too long, 2 % too much rotation, plus a small random walk.
+std::vector<Pose2D> driftingOdometry(const std::vector<Pose2D>& truth, std::mt19937& rng)
+{
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Pose2D> odom = {Pose2D(10.0, -3.0, 1.0)};  // any odom frame
+  for (size_t i = 1; i < truth.size(); ++i)
+  {
+    Pose2D d = between(truth[i - 1], truth[i]);
+    d = Pose2D(d.x * 1.03 + 0.002 * n(rng), d.y, d.theta * 1.02 + 0.002 * n(rng));
+    odom.push_back(compose(odom.back(), d));
+  }
+  return odom;
+}
+
+/// The settings of config/localizer.yaml (a 10 Hz lidar with centimetre noise and good odometry).
+LocalizerParams trackingParams()
+{
+  LocalizerParams p;
+  p.min_particles = 300;
+  p.max_particles = 5000;
+  p.update_min_d = 0.05;
+  p.update_min_a = 0.05;
+  p.resample_interval = 1;
+  p.recovery_alpha_slow = 0.001;
+  p.recovery_alpha_fast = 0.1;
+  p.laser_model_type = "likelihood_field_prob";
+  p.laser_max_beams = 60;
+  p.laser_z_hit = 0.9;
+  p.laser_z_rand = 0.1;
+  p.laser_sigma_hit = 0.1;
+  p.laser_sigma_hit_max = 0.5;
+  p.odom_alpha1 = 0.1;
+  p.odom_alpha2 = 0.05;
+  p.odom_alpha3 = 0.05;
+  p.odom_alpha4 = 0.05;
+  return p;
+}
+}  // namespace
+
+TEST(Localizer, TracksWithDriftingOdometryFromTheInitialPose)
+{
+  const OccupancyMap map = room();
+  const std::vector<Pose2D> truth = loopPath();
+  std::mt19937 rng(42);
+  const std::vector<Pose2D> odom = driftingOdometry(truth, rng);
+  Localizer loc(map, trackingParams(), std::mt19937(42));
+  loc.setInitialPose(compose(truth[0], Pose2D(0.1, -0.1, 0.05)), Eigen::Vector3d(0.04, 0.04, 0.01).asDiagonal());
+  int updates = 0;
+  double max_err = 0.0, max_heading_err = 0.0;
+  for (size_t i = 0; i < truth.size(); ++i)
+  {
+    const ScanOutcome out = loc.processScan(simulate(map, truth[i], 0.1 * i), odom[i]);
+    ASSERT_NE(out.status, ScanOutcome::Status::REJECTED) << out.message;
+    updates += out.status == ScanOutcome::Status::UPDATED;
+    if (i > 50)  // after settling
+    {
+      max_err = std::max(max_err, std::hypot(out.pose.x - truth[i].x, out.pose.y - truth[i].y));
+      max_heading_err = std::max(max_heading_err, std::abs(alandr::angleDiff(out.pose.theta, truth[i].theta)));
+    }
+  }
+  EXPECT_LT(max_err, 0.05) << updates << " updates over " << truth.size() << " scans";
+  EXPECT_LT(max_heading_err, 2.0 * PI / 180);
+  EXPECT_GT(updates, 20);
+  EXPECT_LT(updates, static_cast<int>(truth.size()) / 2) << "update_min_d / update_min_a gate the updates";
+  // The published transform is consistent with the pose: map -> odom -> base_link.
+  const Pose2D via_odom = compose(loc.mapToOdom(), odom.back());
+  EXPECT_NEAR(via_odom.x, truth.back().x, 0.05);
+  EXPECT_NEAR(via_odom.y, truth.back().y, 0.05);
+}
+
+TEST(Localizer, GatingFollowsOdometryAndNoMotionUpdateForcesAnUpdate)
+{
+  const OccupancyMap map = room();
+  Localizer loc(map, LocalizerParams(), std::mt19937(1));
+  const Pose2D truth(1.0, 1.0, 0.3);
+  loc.setInitialPose(truth, Eigen::Vector3d(0.01, 0.01, 0.001).asDiagonal());
+  const Pose2D odom0(5.0, 5.0, -1.0);
+  EXPECT_EQ(loc.processScan(simulate(map, truth, 0.0), odom0).status, ScanOutcome::Status::UPDATED)
+      << "the first scan after an initial pose updates without motion";
+  const Pose2D step(0.05, 0.0, 0.02);
+  const ScanOutcome small = loc.processScan(simulate(map, compose(truth, step), 0.1), compose(odom0, step));
+  EXPECT_EQ(small.status, ScanOutcome::Status::NOT_MOVED);
+  const Pose2D expected = compose(loc.mapToOdom(), compose(odom0, step));
+  EXPECT_NEAR(small.pose.x, expected.x, 1e-12);
+  EXPECT_NEAR(small.pose.y, expected.y, 1e-12);
+  loc.requestNoMotionUpdate();
+  EXPECT_EQ(loc.processScan(simulate(map, compose(truth, step), 0.2), compose(odom0, step)).status,
+            ScanOutcome::Status::UPDATED);
+  const Pose2D big(0.3, 0.0, 0.0);
+  EXPECT_EQ(loc.processScan(simulate(map, compose(truth, big), 0.3), compose(odom0, big)).status,
+            ScanOutcome::Status::UPDATED);
+}
+
+TEST(Localizer, BadScansAndTimeGoingBackwardsAreHandled)
+{
+  const OccupancyMap map = room();
+  const std::vector<Pose2D> truth = loopPath();
+  std::mt19937 rng(3);
+  const std::vector<Pose2D> odom = driftingOdometry(truth, rng);
+  LocalizerParams params = trackingParams();
+  Localizer loc(map, params, std::mt19937(3));
+  loc.setInitialPose(truth[0], Eigen::Vector3d(0.01, 0.01, 0.001).asDiagonal());
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int corrupted = 0, rejected = 0, no_beams = 0, jumps = 0;
+  double stamp = 100.0;
+  for (size_t i = 0; i < truth.size(); ++i)
+  {
+    RangeScan scan = simulate(map, truth[i], stamp);
+    stamp += 0.1;
+    // Every scan gets some bad beams; every 7th is broken in one of several ways; every 50th steps back in time.
+    for (size_t b = 0; b < scan.ranges.size(); b += 5)
+    {
+      const double values[] = {std::nan(""),
+                               std::numeric_limits<double>::infinity(),
+                               -std::numeric_limits<double>::infinity(),
+                               -1.0,
+                               0.0,
+                               0.01,
+                               RANGE_MAX,
+                               1e9};
+      scan.ranges[b] = values[static_cast<size_t>(u(rng) * 8) % 8];
+    }
+    if (i % 7 == 3)
+    {
+      ++corrupted;
+      switch ((i / 7) % 5)
+      {
+        case 0:
+          scan.ranges.resize(scan.ranges.size() / 2);  // wrong length
+          break;
+        case 1:
+          scan.ranges.assign(scan.ranges.size(), std::nan(""));
+          break;
+        case 2:
+          scan.ranges.clear();
+          scan.angles.clear();
+          break;
+        case 3:
+          scan.angles[10] = std::nan("");
+          break;
+        default:
+          scan.range_max = std::nan("");
+          break;
+      }
+    }
+    if (i % 50 == 25)
+    {
+      scan.stamp -= 5.0;  // a looping bag / clock jump
+    }
+    ScanOutcome out;
+    EXPECT_NO_THROW(out = loc.processScan(scan, odom[i]));
+    rejected += out.status == ScanOutcome::Status::REJECTED;
+    no_beams += out.status == ScanOutcome::Status::NO_VALID_BEAMS;
+    jumps += out.time_jump;
+    if (i > 50 && out.status != ScanOutcome::Status::REJECTED)
+    {
+      EXPECT_LT(std::hypot(out.pose.x - truth[i].x, out.pose.y - truth[i].y), 0.1) << "scan " << i;
+    }
+  }
+  EXPECT_GT(corrupted, 50);
+  EXPECT_GT(rejected, 0) << "wrong length and bad range limits are rejected";
+  EXPECT_GT(jumps, 0);
+  // Non-finite odometry is rejected too.
+  EXPECT_EQ(loc.processScan(simulate(map, truth[0], stamp), Pose2D(std::nan(""), 0, 0)).status,
+            ScanOutcome::Status::REJECTED);
+  (void)no_beams;  // all-NaN scans are skipped when they reach the filter (gated ones are not even looked at)
+}
+
+TEST(Localizer, GlobalLocalizationConvergesInAnAsymmetricRoom)
+{
+  const OccupancyMap map = room();
+  const std::vector<Pose2D> truth = loopPath();
+  std::mt19937 rng(5);
+  const std::vector<Pose2D> odom = driftingOdometry(truth, rng);
+  LocalizerParams params = trackingParams();
+  params.laser_max_beams = 60;
+  int converged = 0;
+  for (unsigned seed = 1; seed <= 3; ++seed)
+  {
+    Localizer loc(map, params, std::mt19937(seed));
+    loc.globalLocalization();
+    EXPECT_EQ(static_cast<int>(loc.particles().size()), params.max_particles);
+    ScanOutcome out;
+    for (size_t i = 0; i < 600; ++i)
+    {
+      out = loc.processScan(simulate(map, truth[i], 0.1 * i), odom[i]);
+    }
+    const double err = std::hypot(out.pose.x - truth[599].x, out.pose.y - truth[599].y);
+    converged += err < 0.1;
+    EXPECT_LT(static_cast<int>(loc.particles().size()), 1000) << "KLD shrinks the set once localised, seed " << seed;
+  }
+  EXPECT_GE(converged, 3);
+}
+
+TEST(Localizer, SelectiveResamplingWaitsForDegenerateWeights)
+{
+  const OccupancyMap map = room();
+  LocalizerParams params = trackingParams();
+  params.resample_min_ess = 0.5;
+  Localizer loc(map, params, std::mt19937(4));
+  const Pose2D truth(1.0, 1.0, 0.3);
+  // A wide initial cloud: the first scan makes the weights degenerate, so it resamples.
+  loc.setInitialPose(truth, Eigen::Vector3d(0.25, 0.25, 0.05).asDiagonal());
+  EXPECT_TRUE(loc.processScan(simulate(map, truth, 0.0), Pose2D()).resampled);
+  // A scan without valid beams is no update and no resampling; a nomotion update of an already resampled, converged
+  // cloud keeps many effective particles with a flat model, so it does not resample either.
+  RangeScan empty = simulate(map, truth, 0.1);
+  empty.ranges.assign(empty.ranges.size(), std::numeric_limits<double>::infinity());
+  loc.requestNoMotionUpdate();
+  EXPECT_EQ(loc.processScan(empty, Pose2D()).status, ScanOutcome::Status::NO_VALID_BEAMS);
+  LocalizerParams flat = params;
+  flat.laser_z_hit = 0.0;  // every pose equally likely: the effective sample size stays N
+  flat.laser_z_rand = 1.0;
+  Localizer uniform(map, flat, std::mt19937(4));
+  uniform.setInitialPose(truth, Eigen::Vector3d(0.25, 0.25, 0.05).asDiagonal());
+  for (int i = 0; i < 5; ++i)
+  {
+    uniform.requestNoMotionUpdate();
+    const ScanOutcome out = uniform.processScan(simulate(map, truth, 0.2 + i), Pose2D());
+    EXPECT_EQ(out.status, ScanOutcome::Status::UPDATED);
+    EXPECT_FALSE(out.resampled) << "update " << i;
+  }
+}
+
+TEST(Localizer, RejectsBadParametersNamingThem)
+{
+  const OccupancyMap map = room();
+  auto expectNamed = [&map](LocalizerParams p, const std::string& name)
+  {
+    try
+    {
+      Localizer loc(map, p, std::mt19937(1));
+      ADD_FAILURE() << "no error for " << name;
+    }
+    catch (const std::invalid_argument& e)
+    {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  LocalizerParams p;
+  p.min_particles = 0;
+  expectNamed(p, "min_particles");
+  p = LocalizerParams();
+  p.max_particles = 10;
+  expectNamed(p, "max_particles");
+  p = LocalizerParams();
+  p.laser_model_type = "beam";
+  expectNamed(p, "laser_model_type");
+  p = LocalizerParams();
+  p.laser_sigma_hit = -1;
+  expectNamed(p, "laser_sigma_hit");
+  p = LocalizerParams();
+  p.resample_interval = 0;
+  expectNamed(p, "resample_interval");
+  p = LocalizerParams();
+  p.odom_alpha3 = -0.1;
+  expectNamed(p, "odom_alpha3");
+  p = LocalizerParams();
+  p.resample_min_ess = 1.5;
+  expectNamed(p, "resample_min_ess");
+  EXPECT_THROW(Localizer(OccupancyMap(), LocalizerParams(), std::mt19937(1)), std::invalid_argument);
+}
+
+TEST(ReferenceMap, RayCastingMarksWallsOccupiedAndTheWayFree)
+{
+  // A laser at the origin looking along +x at a wall 2 m away, beams -10..+10 deg.
+  std::vector<double> ranges, angles;
+  for (int i = -10; i <= 10; ++i)
+  {
+    const double a = i * PI / 180;
+    angles.push_back(a);
+    ranges.push_back(2.0 / std::cos(a));
+  }
+  ranges[0] = 81.9;  // a no-return: skipped
+  const alandr::localization::PosedScan scan{Pose2D(0, 0, 0), &ranges, &angles};
+  alandr::localization::ReferenceMapParams params;
+  const OccupancyMap map = alandr::localization::buildReferenceMap({scan}, params);
+  int cx, cy;
+  map.worldToCell(Eigen::Vector2d(2.02, 0.0), cx, cy);
+  EXPECT_EQ(map.at(cx, cy), 100);
+  map.worldToCell(Eigen::Vector2d(2.02, 0.3), cx, cy);
+  EXPECT_EQ(map.at(cx, cy), 100);
+  map.worldToCell(Eigen::Vector2d(1.0, 0.0), cx, cy);
+  EXPECT_EQ(map.at(cx, cy), 0);
+  map.worldToCell(Eigen::Vector2d(1.0, -0.9), cx, cy);
+  ASSERT_TRUE(map.contains(cx, cy));
+  EXPECT_EQ(map.at(cx, cy), -1);
+  // The map covers the data plus the margin, not the no-return.
+  EXPECT_LT(map.width * map.resolution, 2.0 + 2 * params.margin + 0.2);
+  EXPECT_THROW(alandr::localization::buildReferenceMap({}, params), std::invalid_argument);
+}

@@ -1,0 +1,242 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""rostest checker for test/ros/localization_*.test: localizer_node on a saved map of scene1, against ground truth.
+
+Parameters (private, set with <param> in the .test file):
+  ~mode: tracking | global | kidnap
+  ~start_x, ~start_y, ~start_yaw: the robot's start pose in world (= the map frame of test/data/scene1_world_map)
+  tracking: ~duration_s (60) of driving; every /amcl_pose within ~max_error_m (0.05) and ~max_yaw_error_deg (2);
+            ~report_file: when set, one line per estimate (t, estimate x y yaw, truth x y yaw, errors m deg)
+  global:   ~trials (10) calls of /global_localization, each followed by ~trial_s (30) s of driving; at least
+            ~min_converged (9) end within ~converged_m (0.10) of ground truth
+  kidnap:   after ~kidnap_after_s (10) s the robot is teleported (sim/set_robot_pose) to ~kidnap_x/_y/_yaw; the
+            estimate must be back within ~converged_m within ~recover_s (60) s of driving
+The test drives the robot with a waypoint follower on /ground_truth, so that the drive does not depend on the
+localiser under test; the localiser itself sees only /scan, tf and its map. Every wait has a wall-clock deadline.
+"""
+import bisect
+import math
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
+from nav_msgs.msg import Odometry
+from std_srvs.srv import Empty
+
+from alandr.srv import SetRobotPose
+
+WALL_STARTUP_S = 60.0
+# A loop in the free west part of scene1 (world frame), clear of the sofa, plant, desk and walls by >= 0.45 m.
+LOOP = [(-2.5, -0.6), (-2.7, 1.2), (-3.4, 0.4), (-3.4, -1.9), (-2.5, -2.3)]
+
+
+def yaw_of(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def angle_diff(a, b):
+    return math.atan2(math.sin(a - b), math.cos(a - b))
+
+
+class GroundTruth:
+    """Ground-truth poses by sim time, interpolated."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.stamps, self.poses = [], []
+        rospy.Subscriber('ground_truth', Odometry, self.callback, queue_size=100)
+
+    def callback(self, msg):
+        p = msg.pose.pose
+        with self.lock:
+            t = msg.header.stamp.to_sec()
+            if self.stamps and t < self.stamps[-1]:
+                return
+            self.stamps.append(t)
+            self.poses.append((p.position.x, p.position.y, yaw_of(p.orientation)))
+
+    def latest(self):
+        with self.lock:
+            return self.poses[-1] if self.poses else None
+
+    def at(self, t):
+        with self.lock:
+            i = bisect.bisect_left(self.stamps, t)
+            if i == 0 or i >= len(self.stamps):
+                return None
+            t0, t1 = self.stamps[i - 1], self.stamps[i]
+            if t1 - t0 > 0.1:
+                return None
+            a, b = self.poses[i - 1], self.poses[i]
+            f = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+            return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * angle_diff(b[2], a[2]))
+
+
+class Driver:
+    """Follows LOOP on ground truth at 10 Hz of sim time (test harness only)."""
+
+    def __init__(self, truth):
+        self.truth = truth
+        self.pub = rospy.Publisher('cmd_vel', Twist, queue_size=1)
+        self.index = 0
+        self.enabled = True
+        rospy.Timer(rospy.Duration(0.1), self.step)
+
+    def nearest(self):
+        pose = self.truth.latest()
+        if pose is not None:
+            self.index = min(range(len(LOOP)), key=lambda i: math.hypot(LOOP[i][0] - pose[0], LOOP[i][1] - pose[1]))
+
+    def step(self, _event):
+        pose = self.truth.latest()
+        if pose is None or not self.enabled:
+            return
+        goal = LOOP[self.index]
+        if math.hypot(goal[0] - pose[0], goal[1] - pose[1]) < 0.15:
+            self.index = (self.index + 1) % len(LOOP)
+            goal = LOOP[self.index]
+        err = angle_diff(math.atan2(goal[1] - pose[1], goal[0] - pose[0]), pose[2])
+        cmd = Twist()
+        cmd.angular.z = max(-0.8, min(0.8, 1.5 * err))
+        cmd.linear.x = 0.3 if abs(err) < 0.4 else 0.0
+        self.pub.publish(cmd)
+
+
+class Estimates:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.msgs = []
+        rospy.Subscriber('amcl_pose', PoseWithCovarianceStamped, self.callback, queue_size=100)
+
+    def callback(self, msg):
+        with self.lock:
+            p = msg.pose.pose
+            self.msgs.append((msg.header.stamp.to_sec(), p.position.x, p.position.y, yaw_of(p.orientation)))
+
+    def since(self, t):
+        with self.lock:
+            return [m for m in self.msgs if m[0] >= t]
+
+    def last(self):
+        with self.lock:
+            return self.msgs[-1] if self.msgs else None
+
+
+def wait_for(condition, wall_timeout, what):
+    deadline = time.time() + wall_timeout
+    while not rospy.is_shutdown() and time.time() < deadline:
+        if condition():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f'timed out after {wall_timeout} s of wall time waiting for {what}')
+
+
+def error_of(estimate, truth):
+    gt = truth.at(estimate[0])
+    if gt is None:
+        return None
+    return math.hypot(estimate[1] - gt[0], estimate[2] - gt[1]), abs(angle_diff(estimate[3], gt[2]))
+
+
+class LocalizationTest(unittest.TestCase):
+    def setUp(self):
+        self.mode = rospy.get_param('~mode', 'tracking')
+        self.truth = GroundTruth()
+        self.estimates = Estimates()
+        wait_for(lambda: self.truth.latest() is not None, WALL_STARTUP_S, '/ground_truth')
+        wait_for(lambda: self.estimates.last() is not None, WALL_STARTUP_S, 'the first /amcl_pose')
+        self.driver = Driver(self.truth)
+
+    def drive_for(self, sim_seconds, wall_timeout):
+        end = rospy.get_time() + sim_seconds
+        wait_for(lambda: rospy.get_time() >= end, wall_timeout, f'{sim_seconds} s of sim time')
+
+    def test_localization(self):
+        getattr(self, 'check_' + self.mode)()
+
+    def check_tracking(self):
+        duration = rospy.get_param('~duration_s', 60.0)
+        max_error = rospy.get_param('~max_error_m', 0.05)
+        max_yaw = math.radians(rospy.get_param('~max_yaw_error_deg', 2.0))
+        t0 = rospy.get_time()
+        self.drive_for(duration, 150.0)
+        pairs = [(m, error_of(m, self.truth)) for m in self.estimates.since(t0)]
+        errors = [e for _, e in pairs if e is not None]
+        report = rospy.get_param('~report_file', '')
+        if report:
+            with open(report, 'w') as f:
+                for m, e in pairs:
+                    if e is not None:
+                        gt = self.truth.at(m[0])
+                        f.write(f'{m[0]:.3f} {m[1]:.4f} {m[2]:.4f} {m[3]:.4f} {gt[0]:.4f} {gt[1]:.4f} {gt[2]:.4f} '
+                                f'{e[0]:.4f} {math.degrees(e[1]):.3f}\n')
+        self.assertGreater(len(errors), 50, 'too few /amcl_pose messages while driving')
+        worst = max(e[0] for e in errors)
+        worst_yaw = max(e[1] for e in errors)
+        rospy.loginfo('tracking: %d estimates, max error %.3f m, max yaw error %.2f deg', len(errors), worst,
+                      math.degrees(worst_yaw))
+        self.assertLessEqual(worst, max_error, f'max position error {worst:.3f} m')
+        self.assertLessEqual(worst_yaw, max_yaw, f'max yaw error {math.degrees(worst_yaw):.2f} deg')
+
+    def final_error(self):
+        last = self.estimates.last()
+        err = error_of(last, self.truth)
+        if err is None:
+            gt = self.truth.latest()
+            err = (math.hypot(last[1] - gt[0], last[2] - gt[1]), abs(angle_diff(last[3], gt[2])))
+        return err
+
+    def check_global(self):
+        trials = rospy.get_param('~trials', 10)
+        trial_s = rospy.get_param('~trial_s', 30.0)
+        converged_m = rospy.get_param('~converged_m', 0.10)
+        rospy.wait_for_service('global_localization', 30.0)
+        global_localization = rospy.ServiceProxy('global_localization', Empty)
+        converged = 0
+        for k in range(trials):
+            global_localization()
+            self.drive_for(trial_s, 60.0)
+            err = self.final_error()
+            last, truth = self.estimates.last(), self.truth.latest()
+            rospy.loginfo('global localisation trial %d: final error %.3f m (estimate %.2f %.2f %.2f, truth %.2f %.2f '
+                          '%.2f)', k, err[0], last[1], last[2], last[3], truth[0], truth[1], truth[2])
+            converged += err[0] <= converged_m
+        self.assertGreaterEqual(converged, rospy.get_param('~min_converged', 9),
+                                f'{converged} of {trials} global localisations converged')
+
+    def check_kidnap(self):
+        converged_m = rospy.get_param('~converged_m', 0.10)
+        self.drive_for(rospy.get_param('~kidnap_after_s', 10.0), 60.0)
+        self.assertLess(self.final_error()[0], converged_m, 'not localised before the kidnapping')
+        rospy.wait_for_service('sim/set_robot_pose', 30.0)
+        target = (rospy.get_param('~kidnap_x', -3.3), rospy.get_param('~kidnap_y', 1.0),
+                  rospy.get_param('~kidnap_yaw', -2.0))
+        res = rospy.ServiceProxy('sim/set_robot_pose', SetRobotPose)(*target)
+        self.assertTrue(res.success, res.message)
+        t_kidnap = rospy.get_time()
+        self.driver.nearest()
+        recover_s = rospy.get_param('~recover_s', 60.0)
+        deadline = time.time() + 150.0
+        recovered_at = None
+        while rospy.get_time() < t_kidnap + recover_s and time.time() < deadline and not rospy.is_shutdown():
+            time.sleep(0.1)
+            last = self.estimates.last()
+            if last[0] > t_kidnap + 1.0:
+                err = error_of(last, self.truth)
+                if err is not None and err[0] <= converged_m:
+                    if recovered_at is None:
+                        recovered_at = last[0]
+                        rospy.loginfo('kidnap: recovered %.1f s after the teleport', recovered_at - t_kidnap)
+                    if last[0] > recovered_at + 3.0:
+                        break
+                else:
+                    recovered_at = None
+        self.assertIsNotNone(recovered_at, f'not recovered within {recover_s} s of the kidnapping')
+
+
+if __name__ == '__main__':
+    rospy.init_node('check_localization')
+    rostest.rosrun('alandr', 'check_localization', LocalizationTest)
