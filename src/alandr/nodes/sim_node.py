@@ -11,10 +11,17 @@ Publishes (stamped with the sim time at which each was taken):
   sim/block_pose (geometry_msgs/PoseStamped)  block centre in world, ~lidar_rate Hz: evaluation only
   sim/start_pose (geometry_msgs/PoseStamped, latched)  the robot's start pose in world (updated by sim/reset)
   sim/collisions (std_msgs/UInt32)   contact points robot <-> anything but the floor, summed since start
+  suction/state (std_msgs/Bool)      the suction sensor (True while the cup holds the block), ~odom_rate Hz
+  camera/image_raw (sensor_msgs/Image, bgr8), camera/camera_info (sensor_msgs/CameraInfo)
+                                     frame camera_optical_frame, ~camera_rate Hz; the image is rendered only
+                                     while camera/image_raw has a subscriber (camera_info alone is cheap)
 Subscribes:
   cmd_vel (geometry_msgs/Twist)      linear.x, angular.z; NaN/inf ignored with a throttled warning;
                                      no command for ~cmd_timeout s of sim time stops the wheels
+  arm/command (trajectory_msgs/JointTrajectory)  set-points for the UR3 joint servos (stamp 0 = start now)
 Services:
+  suction/enable (std_srvs/SetBool)  vacuum on/off (off releases a held block)
+  sim/set_block_pose (alandr/SetBlockPose)  put the block at rest somewhere (evaluation and tests only)
   sim/reset (alandr/ResetSim)        seed in; robot and block poses out (zeroes odometry and sim/collisions)
   sim/set_robot_pose (alandr/SetRobotPose)  teleport base_link (world frame)
   sim/get_block_pose (alandr/GetBlockPose)  evaluation only
@@ -32,16 +39,19 @@ import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState, LaserScan
-from std_msgs.msg import UInt32
+from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan
+from std_msgs.msg import Bool, UInt32
+from std_srvs.srv import SetBool, SetBoolResponse
+from trajectory_msgs.msg import JointTrajectory
 
 from alandr.robot import load_robot
 from alandr.sim.simulator import Simulator, params_from
 from alandr.sim.world import load_world
-from alandr.srv import (GetBlockPose, GetBlockPoseResponse, ResetSim, ResetSimResponse, SetRobotPose,
-                        SetRobotPoseResponse)
+from alandr.srv import (GetBlockPose, GetBlockPoseResponse, ResetSim, ResetSimResponse, SetBlockPose,
+                        SetBlockPoseResponse, SetRobotPose, SetRobotPoseResponse)
 
 WORLD_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'world', 'odom', 'base_link', 'laser'
+CAMERA_FRAME = 'camera_optical_frame'
 
 
 def _quaternion_z(yaw):
@@ -87,8 +97,16 @@ class SimNode:
         self.block_pub = rospy.Publisher('sim/block_pose', PoseStamped, queue_size=5)
         self.start_pub = rospy.Publisher('sim/start_pose', PoseStamped, queue_size=1, latch=True)
         self.collision_pub = rospy.Publisher('sim/collisions', UInt32, queue_size=5)
+        self.suction_pub = rospy.Publisher('suction/state', Bool, queue_size=10)
+        self.image_pub = rospy.Publisher('camera/image_raw', Image, queue_size=2)
+        self.info_pub = rospy.Publisher('camera/camera_info', CameraInfo, queue_size=2)
+        self._bridge = None
+        self._camera_info = self._make_camera_info()
         self.tf = tf2_ros.TransformBroadcaster()
         rospy.Subscriber('cmd_vel', Twist, self._on_cmd_vel, queue_size=5)
+        rospy.Subscriber('arm/command', JointTrajectory, self._on_arm_command, queue_size=5)
+        rospy.Service('suction/enable', SetBool, self._call(self._suction))
+        rospy.Service('sim/set_block_pose', SetBlockPose, self._call(self._set_block_pose))
         rospy.Service('sim/reset', ResetSim, self._call(self._reset))
         rospy.Service('sim/set_robot_pose', SetRobotPose, self._call(self._set_robot_pose))
         rospy.Service('sim/get_block_pose', GetBlockPose, self._call(self._get_block_pose))
@@ -105,6 +123,57 @@ class SimNode:
             if now - self._last_warn > 5.0:
                 self._last_warn = now
                 rospy.logwarn('sim: ignoring cmd_vel with a non-finite value (linear.x=%s, angular.z=%s)', v, w)
+
+    def _on_arm_command(self, msg):
+        try:
+            if not msg.points:
+                raise ValueError('arm command: no points')
+            names = tuple(msg.joint_names)
+            times = [p.time_from_start.to_sec() for p in msg.points]
+            positions = [list(p.positions) for p in msg.points]
+            start = msg.header.stamp.to_sec()
+            with self._lock:
+                self.sim.command_arm(times, positions, names, start_time=start if start > 0 else None)
+        except ValueError as err:
+            rospy.logerr('sim: arm/command refused: %s', err)
+
+    def _suction(self, req):
+        self.sim.set_suction(req.data)
+        return SetBoolResponse(success=True, message='suction ' + ('on' if req.data else 'off'))
+
+    def _set_block_pose(self, req):
+        try:
+            self.sim.set_block_pose(req.x, req.y, req.yaw, req.z if req.z > 0 else None)
+        except ValueError as err:
+            return SetBlockPoseResponse(success=False, message=str(err))
+        return SetBlockPoseResponse(success=True, message='')
+
+    def _make_camera_info(self):
+        k = self.sim.camera.intrinsics
+        info = CameraInfo()
+        info.header.frame_id = CAMERA_FRAME
+        info.width, info.height = k.width, k.height
+        info.distortion_model = 'plumb_bob'
+        info.D = [0.0] * 5
+        info.K = k.K
+        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.P = [k.fx, 0.0, k.cx, 0.0, 0.0, k.fy, k.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+        return info
+
+    def _publish_camera(self, stamp):
+        self._camera_info.header.stamp = stamp
+        if self.image_pub.get_num_connections() == 0:
+            if self.info_pub.get_num_connections():
+                self.info_pub.publish(self._camera_info)     # cheap: no rendering
+            return
+        if self._bridge is None:
+            from cv_bridge import CvBridge
+            self._bridge = CvBridge()
+        msg = self._bridge.cv2_to_imgmsg(self.sim.render_camera(), encoding='bgr8')
+        msg.header.stamp = stamp
+        msg.header.frame_id = CAMERA_FRAME
+        self.info_pub.publish(self._camera_info)
+        self.image_pub.publish(msg)
 
     def _call(self, handler):
         """A service callback that runs handler(req) in the main loop between physics steps and returns its reply."""
@@ -209,6 +278,7 @@ class SimNode:
         js.position = positions.tolist()
         js.velocity = velocities.tolist()
         self.joint_pub.publish(js)
+        self.suction_pub.publish(Bool(data=self.sim.suction.held))
 
     # --------------------------------------------------------------------------------------------------- loop
     def run(self):
@@ -226,13 +296,16 @@ class SimNode:
             with self._lock:
                 sim.step()
             stamp = self._stamp()
-            odom_due, scan_due = sim.odom_due(), sim.scan_due()
-            if odom_due or scan_due or sim.clock_due():    # /clock first: no stamp is ever ahead of the clock
+            odom_due, scan_due, camera_due = sim.odom_due(), sim.scan_due(), sim.camera_due()
+            # /clock first: no stamp is ever ahead of the clock
+            if odom_due or scan_due or camera_due or sim.clock_due():
                 self.clock_pub.publish(Clock(clock=stamp))
             if odom_due:
                 self._publish_odom(stamp)
             if scan_due:
                 self._publish_scan(stamp)
+            if camera_due:
+                self._publish_camera(stamp)
             now = time.monotonic()
             if sim.time >= next_log - 1e-9:
                 rospy.loginfo('sim: t = %.1f s, real-time factor %.1f over the last %.0f s of sim time, '

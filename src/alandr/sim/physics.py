@@ -215,6 +215,7 @@ class Physics:
         g.setBody(self._block)
         self._block_geom = g
         self._block_asleep = False
+        self._block_held = False
         self._block_still = 0
         self.set_block_pose(self.world_spec.block_region.x[0], self.world_spec.block_region.y[0], 0.0)
 
@@ -242,11 +243,37 @@ class Physics:
     def set_block_pose(self, x, y, yaw, z=None):
         """Put the block at rest at (x, y) with heading yaw; z = height of its centre (default: on the floor)."""
         h = self.world_spec.block.size / 2.0
+        if self._block_held:
+            self.release_block()
         self._block.setPosition((x, y, h if z is None else z))
         self._block.setRotation(_flat(_rot_z(yaw)))
         self._block.setLinearVel((0.0, 0.0, 0.0))
         self._block.setAngularVel((0.0, 0.0, 0.0))
         self._wake_block()
+
+    def hold_block(self, position, R):
+        """Move the block kinematically to (position, R) and keep it out of the dynamics (held by the suction cup)."""
+        if not self._block_held:
+            self._block_held = True
+            self._block_geom.disable()
+            self._block.disable()
+        self._block.setPosition(tuple(float(v) for v in position))
+        self._block.setRotation(_flat(R))
+        self._block_still = 0
+
+    def release_block(self, linear_velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0)):
+        """Give the held block back to ODE with this velocity (world frame); it falls and settles."""
+        if not self._block_held:
+            return
+        self._block_held = False
+        self._block_asleep = True     # so that _wake_block enables geom and body
+        self._wake_block()
+        self._block.setLinearVel(tuple(float(v) for v in linear_velocity))
+        self._block.setAngularVel(tuple(float(v) for v in angular_velocity))
+
+    @property
+    def block_held(self):
+        return self._block_held
 
     @property
     def block_asleep(self):
@@ -267,6 +294,8 @@ class Physics:
         skipped by ODE's collision test and disabled bodies are not integrated, so sleeping removes that cost.
         """
         p = self.params
+        if self._block_held:
+            return
         bx, by, _ = self._block.getPosition()
         cx, cy, _ = self._chassis.getPosition()
         near = (bx - cx) ** 2 + (by - cy) ** 2 < p.block_wake_distance ** 2
@@ -330,7 +359,7 @@ class Physics:
             near(None, g, floor)
         for g in self._robot_geoms:
             ode.collide2(g, self._space, None, near)
-        if not self._block_asleep:
+        if not (self._block_asleep or self._block_held):
             block = self._block_geom
             near(None, block, floor)
             ode.collide2(block, self._space, None, near)

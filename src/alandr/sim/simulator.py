@@ -27,10 +27,14 @@ from typing import Optional
 
 import numpy as np
 
+from alandr.arm.ur3 import load_ur3
+from alandr.sim.arm import ArmServos, ServoParams
+from alandr.sim.camera import CameraParams, CameraRenderer, block_faces, box_top
 from alandr.sim.lidar import LidarParams, RayCaster, add_range_noise
 from alandr.sim.odometry import DiffDriveOdometry
 from alandr.sim.physics import Physics, PhysicsParams
 from alandr.sim.placement import PlacementParams, place, robot_clearance
+from alandr.sim.suction import SuctionCup, SuctionParams
 from alandr.sim.world import PACKAGE, Box
 WHEEL_JOINTS = ('left_wheel_joint', 'right_wheel_joint')
 ARM_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint', 'wrist_2_joint',
@@ -55,6 +59,9 @@ class SimParams:
     physics: PhysicsParams = dataclasses.field(default_factory=PhysicsParams)
     lidar: LidarParams = dataclasses.field(default_factory=LidarParams)
     placement: PlacementParams = dataclasses.field(default_factory=PlacementParams)
+    camera: CameraParams = dataclasses.field(default_factory=CameraParams)
+    servo: ServoParams = dataclasses.field(default_factory=ServoParams)
+    suction: SuctionParams = dataclasses.field(default_factory=SuctionParams)
 
 
 # flat ROS parameter name -> (sub-dataclass or None, field)
@@ -66,7 +73,10 @@ FLAT_PARAMS.update({
     'wheel_track': ('physics', 'wheel_track'), 'max_wheel_speed': ('physics', 'max_wheel_speed'),
     'max_wheel_torque': ('physics', 'max_wheel_torque'), 'wheel_friction': ('physics', 'wheel_friction'),
     'lidar_rate': ('lidar', 'rate_hz'), 'lidar_noise': ('lidar', 'noise_std'),
-    'placement_margin': ('placement', 'margin')})
+    'placement_margin': ('placement', 'margin'),
+    'camera_rate': ('camera', 'rate_hz'), 'camera_width': ('camera', 'width'), 'camera_height': ('camera', 'height'),
+    'camera_hfov': ('camera', 'horizontal_fov_rad'), 'camera_noise': ('camera', 'noise_std'),
+    'arm_kp': ('servo', 'kp'), 'suction_range': ('suction', 'range_m')})
 
 
 def params_from(get, base=None):
@@ -92,6 +102,8 @@ def params_from(get, base=None):
     if not 0 < params.physics.step <= 0.05:
         # the wheel angle unwrapping needs < pi rad per step; ODE contacts get soft well before that
         raise ValueError(f'parameter ~physics_step: expected 0 < step <= 0.05 s, got {params.physics.step}')
+    if params.camera.rate_hz <= 0 or params.servo.kp <= 0:
+        raise ValueError('parameters ~camera_rate and ~arm_kp must be > 0')
     if params.lidar.rate_hz <= 0 or params.odom_rate <= 0 or params.clock_rate <= 0 or params.rate < 0:
         raise ValueError('parameters ~lidar_rate, ~odom_rate and ~clock_rate must be > 0 and ~rate >= 0')
     return params
@@ -115,8 +127,18 @@ class Simulator:
         self.scan_every = _every(self.params.lidar.rate_hz, self.dt)
         self.odom_every = _every(self.params.odom_rate, self.dt)
         self.clock_every = _every(self.params.clock_rate, self.dt)
-        self.arm_positions = np.zeros(len(ARM_JOINTS))    # rad, written by an arm model hook
+        self.camera_every = _every(self.params.camera.rate_hz, self.dt)
+        self.ur3 = load_ur3()
+        self.params.servo.limits = self.ur3.limits
+        self.servos = ArmServos(self.params.servo)
+        self.suction = SuctionCup(world.block.size, self.params.suction)
+        self.camera = CameraRenderer(self.params.camera)
+        x, y, z, yaw = robot.ur3_base_pose
+        self.T_base_ur3 = np.array([[math.cos(yaw), -math.sin(yaw), 0.0, x], [math.sin(yaw), math.cos(yaw), 0.0, y],
+                                    [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]])
+        self.arm_positions = self.servos.positions.copy()    # rad, the servos' joint angles
         self.arm_velocities = np.zeros(len(ARM_JOINTS))
+        self._static_polygons = self._scene_polygons()
         self.pre_step_hooks = []
         self.post_step_hooks = []
         self.start_pose = None
@@ -152,6 +174,7 @@ class Simulator:
         self.odometry.rng = self._rng
         robot_pose, block_pose = place(self.world, self._rng, self.robot.footprint, self.params.placement, robot_pose)
         self.physics.set_robot_pose(*robot_pose)
+        self.suction.drop()
         self.physics.set_block_pose(*block_pose)
         self.physics.set_wheel_speeds(0.0, 0.0)
         self.odometry.reset()
@@ -188,6 +211,7 @@ class Simulator:
         if self.time - self._cmd_time > self.params.cmd_timeout + 1e-9:
             self._cmd = (0.0, 0.0)
         self.physics.set_wheel_speeds(*self.physics.wheel_speeds_for(*self._cmd))
+        self._step_arm()
         for hook in self.pre_step_hooks:
             hook(self, self.dt)
         before = self.physics.wheel_angles()
@@ -196,6 +220,79 @@ class Simulator:
         self.odometry.update(float(d[0]), float(d[1]), self.dt)
         for hook in self.post_step_hooks:
             hook(self, self.dt)
+
+    def _step_arm(self):
+        """Servos to the next step's joint angles, then the suction cup (hold the block at the new cup pose)."""
+        if self.servos.step(self.time + self.dt, self.dt):
+            self.arm_positions = self.servos.positions.copy()
+            self.arm_velocities = self.servos.velocities.copy()
+        if not (self.suction.enabled or self.suction.held):
+            return
+        pos, R = self.physics.block_pose()
+        action, value = self.suction.update(self.time + self.dt, self.tool_pose(), pos, R)
+        if action == 'hold':
+            self.physics.hold_block(value[:3, 3], value[:3, :3])
+        elif action == 'release':
+            self.physics.release_block(*value)
+
+    # ------------------------------------------------------------------------------------------------------ arm
+    def command_arm(self, times_s, positions, joint_names=ARM_JOINTS, start_time=None):
+        """Follow a joint trajectory (see alandr.sim.arm.ArmServos.command); start_time None = now."""
+        self.servos.command(times_s, positions, self.time if start_time is None else start_time, tuple(joint_names))
+
+    def set_suction(self, on):
+        self.suction.enable(on)
+
+    def T_world_base(self):
+        x, y, yaw = self.physics.base_pose()
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+    def tool_pose(self):
+        """4 x 4 pose of the suction cup tip (tool frame, x = approach) in world."""
+        return self.T_world_base() @ self.T_base_ur3 @ self.ur3.fk(self.arm_positions)
+
+    def camera_pose(self):
+        """4 x 4 pose of camera_optical_frame in world."""
+        return self.T_world_base() @ self.T_base_ur3 @ self.ur3.camera_pose(self.arm_positions)
+
+    def set_block_pose(self, x, y, yaw, z=None):
+        """Put the block at rest (releasing it from the cup if held); z None = on the floor."""
+        if not all(math.isfinite(v) for v in (x, y, yaw) + (() if z is None else (z,))):
+            raise ValueError(f'block pose ({x}, {y}, {z}, {yaw}) is not finite')
+        self.suction.drop()
+        self.physics.set_block_pose(x, y, yaw, z)
+
+    # --------------------------------------------------------------------------------------------------- camera
+    def _scene_polygons(self):
+        cp = self.params.camera
+        polygons = []
+        for box in self.world.static_boxes():
+            colour = cp.table_bgr if box.name == 'table' else cp.obstacle_bgr
+            polygons.append((box_top(box.x, box.y, box.yaw, box.size[0], box.size[1], box.top), colour))
+        for cyl in self.world.static_cylinders():
+            a = np.linspace(0.0, 2 * math.pi, 16, endpoint=False)
+            ring = np.column_stack([cyl.x + cyl.radius * np.cos(a), cyl.y + cyl.radius * np.sin(a),
+                                    np.full(16, cyl.top)])
+            polygons.append((ring, cp.obstacle_bgr))
+        return polygons
+
+    def camera_due(self):
+        return self.physics.steps % self.camera_every == 0
+
+    def render_camera(self, noise=True):
+        """BGR image of the wrist camera now (see alandr.sim.camera); noise from sim.rng."""
+        T = self.camera_pose()
+        pos, R = self.physics.block_pose()
+        r, g, b = self.world.block.color
+        faces = block_faces(pos, R, self.world.block.size, (b, g, r), T[:3, 3], self.params.camera.side_shade)
+        saved = self.camera.params.noise_std
+        if not noise:
+            self.camera.params.noise_std = 0.0
+        try:
+            return self.camera.render(T, self._static_polygons + faces, self._rng)
+        finally:
+            self.camera.params.noise_std = saved
 
     def scan_due(self):
         return self.physics.steps % self.scan_every == 0
