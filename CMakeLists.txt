@@ -8,6 +8,12 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
+# rosbag's CMake config pulls in pluginlib/ament, which runs FindPython3: make it use catkin's Python (the ROS one,
+# /usr/bin/python3 on Debian) rather than the first python3 on PATH.
+if(PYTHON_EXECUTABLE AND NOT Python3_EXECUTABLE)
+  set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE})
+endif()
+
 set(ALANDR_CATKIN_COMPONENTS
   roscpp rospy std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs trajectory_msgs visualization_msgs
   actionlib_msgs actionlib tf2 tf2_ros tf2_geometry_msgs tf2_msgs rosgraph_msgs message_filters rosbag cv_bridge
