@@ -39,7 +39,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
   MatchResult r;
   r.pose = seed;
   int total = 0;
-  std::vector<Eigen::Vector2d> sparse;
+  std::vector<Eigen::Vector2d>& sparse = sparse_buffer_;
   for (int l = levels() - 1; l >= 0; --l)
   {
     // Coarse levels need fewer points: keep a point only when it lies a coarse cell away from the last one kept.
@@ -68,7 +68,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
       // Heading seeds around the prediction on the coarsest level; a seed must beat the prediction's own result
       // by score_margin to be taken (odometry stays the default).
       const Pose2D start = r.pose;
-      MatchResult best = matcher.match(g, *pts, start, n, prior);
+      MatchResult best = matcher.match(g, *pts, start, n, prior, l == 0);
       total += best.iterations;
       const int k = static_cast<int>(std::floor(search.range_rad / search.step_rad + 1e-9));
       double best_score = best.score + search.score_margin;
@@ -79,7 +79,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
           continue;
         }
         const Pose2D s0(start.x, start.y, normalizeAngle(start.theta + i * search.step_rad));
-        MatchResult c = matcher.match(g, *pts, s0, n, prior);
+        MatchResult c = matcher.match(g, *pts, s0, n, prior, l == 0);
         total += c.iterations;
         if (!c.degenerate && c.score > best_score)
         {
@@ -91,7 +91,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
     }
     else
     {
-      r = matcher.match(g, *pts, r.pose, n, prior);
+      r = matcher.match(g, *pts, r.pose, n, prior, l == 0);
       total += r.iterations;
     }
   }
@@ -103,8 +103,8 @@ MapExtentEvent MultiResMap::integrate(const std::vector<Eigen::Vector2d>& points
                                       const Pose2D& laser_in_map, bool allow_grow, double margin_m)
 {
   MapExtentEvent ev;
-  std::vector<Eigen::Vector2d> world;
-  world.reserve(points_base.size());
+  std::vector<Eigen::Vector2d>& world = world_buffer_;
+  world.clear();
   Eigen::Vector2d lo(laser_in_map.x, laser_in_map.y), hi = lo;
   for (const auto& p : points_base)
   {
@@ -164,7 +164,8 @@ MapExtentEvent MultiResMap::integrate(const std::vector<Eigen::Vector2d>& points
     const Eigen::Vector2d a = world.front() - from, b = world.back() - from;
     dtheta = std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) / static_cast<double>(n - 1);
   }
-  std::vector<double> ranges(n);
+  std::vector<double>& ranges = range_buffer_;
+  ranges.resize(n);
   for (size_t i = 0; i < n; ++i)
   {
     ranges[i] = (world[i] - from).norm();
@@ -185,7 +186,7 @@ MapExtentEvent MultiResMap::integrate(const std::vector<Eigen::Vector2d>& points
         {
           ++j;
         }
-        skip = j >= 8 ? 0.0 : 0.7 * res / (std::ldexp(dtheta, j + 1));
+        skip = j >= 8 ? 0.0 : 0.7 * res / (dtheta * static_cast<double>(2 << j));  // = ldexp(dtheta, j + 1)
       }
       const double t0 = std::min(1.0, skip / std::max(ranges[i], 1e-9));
       g->integrateRay(from_map + t0 * (to_map - from_map), to_map, true);

@@ -84,6 +84,10 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams&
   const size_t n = static_cast<size_t>(limits.sizeX()) * static_cast<size_t>(limits.sizeY());
   cells_.assign(n, Cell());
   match_.assign(n, params_.smooth_match_field ? 0.0f : 0.5f);
+  if (params_.smooth_match_field)
+  {
+    field_sum_.assign(n, 0.0f);
+  }
   sat_lut_.resize(static_cast<size_t>(SAT_MAX * SAT_STEPS) + 1);
   for (size_t k = 0; k < sat_lut_.size(); ++k)
   {
@@ -167,9 +171,9 @@ void OccupancyGrid::splat(int index, float delta)
         continue;
       }
       const size_t i = static_cast<size_t>(yy * sx + xx);
-      Cell& n = cells_[i];
-      n.field_sum = std::max(0.0f, n.field_sum + delta * kernel_[dy + 2][dx + 2]);
-      match_[i] = sat_lut_[static_cast<size_t>(std::min(sat_max, static_cast<int>(n.field_sum * SAT_STEPS + 0.5f)))];
+      float& sum = field_sum_[i];
+      sum = std::max(0.0f, sum + delta * kernel_[dy + 2][dx + 2]);
+      match_[i] = sat_lut_[static_cast<size_t>(std::min(sat_max, static_cast<int>(sum * SAT_STEPS + 0.5f)))];
     }
   }
 }
@@ -212,7 +216,9 @@ void OccupancyGrid::integrateRay(const Eigen::Vector2d& from_map, const Eigen::V
   const int stepx = x0 < x1 ? 1 : -1, stepy = y0 < y1 ? 1 : -1;
   // Both ends inside (the usual case, the map grows ahead of the scan): no bounds test per cell.
   const bool inside = x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy && x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy;
+  // Members copied to locals: the float stores into cells could alias them and would force a reload per cell.
   const float clamp = static_cast<float>(params_.logodds_clamp);
+  const float l_free = l_free_, lut_scale = lut_scale_;
   const int half = static_cast<int>(lut_.size() / 2);
   const int lut_max = static_cast<int>(lut_.size()) - 1;
   const float* lut = lut_.data();
@@ -220,47 +226,88 @@ void OccupancyGrid::integrateRay(const Eigen::Vector2d& from_map, const Eigen::V
   const bool smooth = params_.smooth_match_field;
   Cell* cells = cells_.data();
   float* match = match_.data();
-  int err = dx + dy;
-  // Bresenham: visits every cell from the sensor cell up to, excluding, the end cell.
-  while (!(x0 == x1 && y0 == y1))
+  // Free update of one crossed cell (hot spot of the map update). A cell already at the clamp keeps its value, and
+  // then neither the matching field nor its cache line is touched.
+  auto free_cell = [&](int i)
   {
-    if (inside || (x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy))
+    Cell& c = cells[i];
+    if ((c.mark | 1u) == (mark | 1u))
     {
-      Cell& c = cells[y0 * sx + x0];
-      if ((c.mark | 1u) != (mark | 1u))
+      return;
+    }
+    c.mark = mark;
+    const float l = std::max(-clamp, c.logodds + l_free);
+    if (l == c.logodds)
+    {
+      return;
+    }
+    if (smooth)
+    {
+      if (c.logodds > 0.0f)
       {
-        // Free update inlined: this loop is the map update's hot spot.
-        c.mark = mark;
-        const float l = std::max(-clamp, c.logodds + l_free_);
-        if (smooth)
-        {
-          if (c.logodds > 0.0f)
-          {
-            setLogOdds(y0 * sx + x0, c, l);  // the occupied part changes: update the matching field
-          }
-          else
-          {
-            c.logodds = l;
-          }
-        }
-        else
-        {
-          c.logodds = l;
-          const int k = static_cast<int>(l * lut_scale_ + (l >= 0.0f ? 0.5f : -0.5f)) + half;
-          match[y0 * sx + x0] = lut[std::min(lut_max, std::max(0, k))];
-        }
+        setLogOdds(i, c, l);  // the occupied part changes: update the matching field
+      }
+      else
+      {
+        c.logodds = l;
       }
     }
-    const int e2 = 2 * err;
-    if (e2 >= dy)
+    else
     {
-      err += dy;
-      x0 += stepx;
+      c.logodds = l;
+      const int k = static_cast<int>(l * lut_scale + (l >= 0.0f ? 0.5f : -0.5f)) + half;
+      match[i] = lut[std::min(lut_max, std::max(0, k))];
     }
-    if (e2 <= dx)
+  };
+  int err = dx + dy;
+  // Bresenham (all-octant form): visits every cell from the sensor cell up to, excluding, the end cell. Along the
+  // major axis it steps every time (x when dx >= |dy|, else y), so with both ends inside the loop below runs on a
+  // linear index with one data-dependent step, visiting exactly the cells of the general loop.
+  if (inside)
+  {
+    int i = y0 * sx + x0;
+    const int di = stepx, dj = stepy * sx;
+    if (dx >= -dy)
     {
-      err += dx;
-      y0 += stepy;
+      for (int k = 0; k < dx; ++k)
+      {
+        free_cell(i);
+        // Minor step without a branch: its pattern along the line defeats the branch predictor.
+        const int minor = -static_cast<int>(2 * err <= dx);
+        err += dy + (dx & minor);
+        i += di + (dj & minor);
+      }
+    }
+    else
+    {
+      for (int k = 0; k < -dy; ++k)
+      {
+        free_cell(i);
+        const int minor = -static_cast<int>(2 * err >= dy);
+        err += dx + (dy & minor);
+        i += dj + (di & minor);
+      }
+    }
+  }
+  else
+  {
+    while (!(x0 == x1 && y0 == y1))
+    {
+      if (x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy)
+      {
+        free_cell(y0 * sx + x0);
+      }
+      const int e2 = 2 * err;
+      if (e2 >= dy)
+      {
+        err += dy;
+        x0 += stepx;
+      }
+      if (e2 <= dx)
+      {
+        err += dx;
+        y0 += stepy;
+      }
     }
   }
   if (x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy)
@@ -302,8 +349,15 @@ void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_to
   const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
   std::vector<Cell, HugePageAllocator<Cell>> grown(n);
   std::vector<float, HugePageAllocator<float>> grown_match(n, params_.smooth_match_field ? 0.0f : 0.5f);
+  std::vector<float, HugePageAllocator<float>> grown_sum(field_sum_.empty() ? 0 : n, 0.0f);
   for (int y = 0; y < old_y; ++y)
   {
+    if (!field_sum_.empty())
+    {
+      std::copy(field_sum_.begin() + static_cast<long>(y) * old_x,
+                field_sum_.begin() + static_cast<long>(y + 1) * old_x,
+                grown_sum.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
+    }
     std::copy(cells_.begin() + static_cast<long>(y) * old_x, cells_.begin() + static_cast<long>(y + 1) * old_x,
               grown.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
     std::copy(match_.begin() + static_cast<long>(y) * old_x, match_.begin() + static_cast<long>(y + 1) * old_x,
@@ -311,6 +365,7 @@ void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_to
   }
   limits_ = MapLimits(limits_.resolution(), origin, nx, ny);
   match_.swap(grown_match);
+  field_sum_.swap(grown_sum);
   cells_.swap(grown);
 }
 
@@ -318,6 +373,7 @@ void OccupancyGrid::clear()
 {
   std::fill(cells_.begin(), cells_.end(), Cell());
   std::fill(match_.begin(), match_.end(), params_.smooth_match_field ? 0.0f : 0.5f);
+  std::fill(field_sum_.begin(), field_sum_.end(), 0.0f);
 }
 }  // namespace grid
 }  // namespace alandr

@@ -2,11 +2,48 @@
 #include "alandr/slam/scan_filter.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace alandr
 {
 namespace slam
 {
+namespace
+{
+/// cos/sin of the beam angles of the last scan geometry seen on this thread: scans of one laser share it, and two
+/// libm calls per beam were a visible part of the per-scan time. Same values as computing them each time.
+struct BeamDirections
+{
+  bool explicit_angles = false;
+  double angle_min = 0.0, angle_increment = 0.0;
+  std::vector<double> angles, cos_a, sin_a;
+
+  void update(const RawScan& scan, size_t n)
+  {
+    const bool ex = !scan.angles.empty();
+    const bool same = cos_a.size() == n && ex == explicit_angles &&
+                      (ex ? std::memcmp(angles.data(), scan.angles.data(), n * sizeof(double)) == 0
+                          : angle_min == scan.angle_min && angle_increment == scan.angle_increment);
+    if (same)
+    {
+      return;
+    }
+    explicit_angles = ex;
+    angle_min = scan.angle_min;
+    angle_increment = scan.angle_increment;
+    angles = scan.angles;
+    cos_a.resize(n);
+    sin_a.resize(n);
+    for (size_t i = 0; i < n; ++i)
+    {
+      const double a = ex ? scan.angles[i] : scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+      cos_a[i] = std::cos(a);
+      sin_a[i] = std::sin(a);
+    }
+  }
+};
+}  // namespace
+
 FilteredScan filterScan(const RawScan& scan, const Pose2D& laser_in_base, const ScanFilterParams& params)
 {
   FilteredScan out;
@@ -57,6 +94,8 @@ FilteredScan filterScan(const RawScan& scan, const Pose2D& laser_in_base, const 
                            std::to_string(scan.range_max) + " unusable: only laser_min/max_dist applied");
   }
   out.points_base.reserve(n);
+  thread_local BeamDirections dirs;
+  dirs.update(scan, n);
   const double c = std::cos(laser_in_base.theta), s = std::sin(laser_in_base.theta);
   for (size_t i = 0; i < n; ++i)
   {
@@ -91,8 +130,7 @@ FilteredScan filterScan(const RawScan& scan, const Pose2D& laser_in_base, const 
       ++out.dropped_max_dist;
       continue;
     }
-    const double a = explicit_angles ? scan.angles[i] : scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-    const double lx = r * std::cos(a), ly = r * std::sin(a);
+    const double lx = r * dirs.cos_a[i], ly = r * dirs.sin_a[i];
     out.points_base.emplace_back(laser_in_base.x + c * lx - s * ly, laser_in_base.y + s * lx + c * ly);
   }
   out.ok = true;

@@ -3,6 +3,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <type_traits>
+#include <vector>
 
 namespace alandr
 {
@@ -57,7 +59,7 @@ struct Evaluation
 }  // namespace
 
 MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& points_base,
-                               const Pose2D& seed, int iterations, const Pose2D& prior) const
+                               const Pose2D& seed, int iterations, const Pose2D& prior, bool with_covariance) const
 {
   MatchResult r;
   r.pose = seed;
@@ -71,29 +73,46 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
   const float* cells = grid.matchValues();
   const int sx = grid.limits().sizeX(), sy = grid.limits().sizeY();
   const double inv_res = 1.0 / res;
+  const double max_u = sx - 1, max_v = sy - 1;
+  const double min_step2 = params_.min_step_trans_m * params_.min_step_trans_m;
 
-  auto evaluate = [&](const Pose2D& pose)
+  // The point loop is instantiated with and without the Huber weight: without it (the default) w = 1 and the
+  // weighted products are the plain ones, so both give the same numbers and the common case skips the weighting.
+  // Two passes: (1) interpolation per point into a small buffer, (2) the Hessian sums. One fused loop needs more
+  // live values than x86-64 has registers and spilled its accumulators on every point; the sums are taken in the
+  // same order, so the numbers are the same.
+  thread_local std::vector<double> terms;  // per used point: gx, gy, jt (per metre), residual
+  if (terms.size() < 4 * points_base.size())
   {
+    terms.resize(4 * points_base.size());
+  }
+  auto evaluate_with = [&](auto huber_on, const Pose2D& pose)
+  {
+    constexpr bool HUBER = decltype(huber_on)::value;
     Evaluation e;
     const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-    // Hot loop: bilinear interpolation inlined and the 6 distinct Hessian entries accumulated by hand.
-    double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0, g0 = 0, g1 = 0, g2 = 0;
-    double score = 0.0, cost = 0.0, sum_r2 = 0.0;
+    const double k_inv_res = inv_res, k_max_u = max_u, k_max_v = max_v;
+    const float* const k_cells = cells;
+    const size_t stride = static_cast<size_t>(sx);
+    double* const t = terms.data();
+    double score = 0.0;
     int used = 0;
-    const double ox = (pose.x - origin.x()) * inv_res - 0.5, oy = (pose.y - origin.y()) * inv_res - 0.5;
+    const double ox = (pose.x - origin.x()) * k_inv_res - 0.5, oy = (pose.y - origin.y()) * k_inv_res - 0.5;
     for (const auto& sp : points_base)
     {
       const double rx = c * sp.x() - s * sp.y(), ry = s * sp.x() + c * sp.y();  // rotated point (m)
-      const double u = ox + rx * inv_res, v = oy + ry * inv_res;                // cell coords, centre-based
-      const double fu = std::floor(u), fv = std::floor(v);
-      const int x0 = static_cast<int>(fu), y0 = static_cast<int>(fv);
-      if (x0 < 0 || y0 < 0 || x0 + 1 >= sx || y0 + 1 >= sy)
+      const double u = ox + rx * k_inv_res, v = oy + ry * k_inv_res;            // cell coords, centre-based
+      // Same test as floor(u) in [0, sx - 2] (NaN fails it); inside, truncation is floor and costs no libm call
+      // (without SSE4.1 std::floor is not inlined).
+      if (!(u >= 0.0 && v >= 0.0 && u < k_max_u && v < k_max_v))
       {
         score += 0.5;
         continue;
       }
-      const float* p = cells + static_cast<size_t>(y0) * static_cast<size_t>(sx) + x0;
-      const double m00 = p[0], m10 = p[1], m01 = p[sx], m11 = p[sx + 1];
+      const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
+      const double fu = x0, fv = y0;
+      const float* p = k_cells + static_cast<size_t>(y0) * stride + x0;
+      const double m00 = p[0], m10 = p[1], m01 = p[stride], m11 = p[stride + 1];
       const double a = u - fu, b = v - fv;
       const double value = b * (a * m11 + (1 - a) * m01) + (1 - b) * (a * m10 + (1 - a) * m00);
       const double dmx = b * (m11 - m01) + (1 - b) * (m10 - m00);
@@ -103,15 +122,31 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
       {
         continue;  // no information (a flat region)
       }
-      ++used;
-      const double resid = 1.0 - value;
-      const double w = (huber < 1.0 && std::abs(resid) > huber) ? huber / std::abs(resid) : 1.0;
-      sum_r2 += resid * resid;
-      cost += w * resid * resid;
-      const double gx = dmx * inv_res, gy = dmy * inv_res;  // per metre
+      const double gx = dmx * k_inv_res, gy = dmy * k_inv_res;  // per metre
       // Eq. 13: dS/dtheta = (-sin(th) sx - cos(th) sy, cos(th) sx - sin(th) sy) = (-ry, rx)
-      const double jt = -gx * ry + gy * rx;
-      const double wgx = w * gx, wgy = w * gy, wjt = w * jt;
+      double* q = t + 4 * used;
+      q[0] = gx;
+      q[1] = gy;
+      q[2] = -gx * ry + gy * rx;
+      q[3] = 1.0 - value;
+      ++used;
+    }
+    double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0, g0 = 0, g1 = 0, g2 = 0;
+    double cost = 0.0, sum_r2 = 0.0;
+    for (int k = 0; k < used; ++k)
+    {
+      const double* q = t + 4 * k;
+      const double gx = q[0], gy = q[1], jt = q[2], resid = q[3];
+      sum_r2 += resid * resid;
+      double wgx = gx, wgy = gy, wjt = jt;
+      if constexpr (HUBER)
+      {
+        const double w = std::abs(resid) > huber ? huber / std::abs(resid) : 1.0;
+        cost += w * resid * resid;
+        wgx *= w;
+        wgy *= w;
+        wjt *= w;
+      }
       h00 += wgx * gx;
       h01 += wgx * gy;
       h02 += wgx * jt;
@@ -124,7 +159,7 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
     }
     e.H << h00, h01, h02, h01, h11, h12, h02, h12, h22;
     e.g << g0, g1, g2;
-    e.cost = cost;
+    e.cost = HUBER ? cost : sum_r2;
     e.sum_r2 = sum_r2;
     e.used = used;
     e.score = points_base.empty() ? 0.0 : score / static_cast<double>(points_base.size());
@@ -137,6 +172,8 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
     }
     return e;
   };
+  auto evaluate = [&](const Pose2D& pose)
+  { return huber < 1.0 ? evaluate_with(std::true_type(), pose) : evaluate_with(std::false_type(), pose); };
 
   Evaluation cur = evaluate(r.pose);
   double lambda = 0.0;  // Levenberg-Marquardt damping: 0 = plain Gauss-Newton (hector); raised when a step fails
@@ -156,7 +193,7 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
       r.degenerate = true;
       break;
     }
-    const double tn = std::hypot(d.x(), d.y());
+    const double tn = std::sqrt(d.x() * d.x() + d.y() * d.y());
     if (tn > max_step)
     {
       d *= max_step / tn;
@@ -164,8 +201,7 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
     const Pose2D trial(r.pose.x + d.x(), r.pose.y + d.y(), normalizeAngle(r.pose.theta + d.z()));
     Evaluation next = evaluate(trial);
     ++r.iterations;
-    const bool small =
-        std::hypot(d.x(), d.y()) < params_.min_step_trans_m && std::abs(d.z()) < params_.min_step_rot_rad;
+    const bool small = d.x() * d.x() + d.y() * d.y() < min_step2 && std::abs(d.z()) < params_.min_step_rot_rad;
     if (next.cost <= cur.cost || next.used > cur.used + cur.used / 4)
     {
       r.pose = trial;
@@ -189,7 +225,10 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
   {
     r.degenerate = true;
   }
-  r.covariance = covarianceFromHessian(r.hessian, cur.used > 3 ? cur.sum_r2 / (cur.used - 3) : 1.0);
+  if (with_covariance)
+  {
+    r.covariance = covarianceFromHessian(r.hessian, cur.used > 3 ? cur.sum_r2 / (cur.used - 3) : 1.0);
+  }
   return r;
 }
 }  // namespace slam

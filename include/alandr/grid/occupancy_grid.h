@@ -31,14 +31,13 @@ struct OccupancyGridParams
   bool smooth_match_field = false;
 };
 
-/// One cell's update state, interleaved so that a ray touching it costs one cache line (the update is memory-bound).
-/// The value the matcher interpolates lives in a separate dense float array (matchValues()), 3x denser in cache.
+/// One cell's update state, 8 bytes so that a ray walk (the memory-bound hot spot of the map update) touches as few
+/// cache lines as possible. The value the matcher interpolates lives in a separate dense float array
+/// (matchValues()); the smoothed field's running sum (smooth_match_field only) in a third one.
 struct Cell
 {
-  float logodds = 0.0f;    ///< 0 = unknown
-  float match = 0.5f;      ///< value the scan matcher interpolates (probability, or the smoothed field)
-  float field_sum = 0.0f;  ///< smoothed field before saturation: match = 1 - exp(-field_sum)
-  uint32_t mark = 0;       ///< (scan number << 1) | end-cell bit of the last scan that touched the cell
+  float logodds = 0.0f;  ///< 0 = unknown
+  uint32_t mark = 0;     ///< (scan number << 1) | end-cell bit of the last scan that touched the cell
 };
 
 /// Allocator for large cell arrays: 2 MB aligned and, on Linux, backed by transparent huge pages, because a ray
@@ -158,6 +157,7 @@ private:
   float l_occ_;
   std::vector<Cell, HugePageAllocator<Cell>> cells_;
   std::vector<float, HugePageAllocator<float>> match_;
+  std::vector<float, HugePageAllocator<float>> field_sum_;  ///< smoothed field before saturation (smooth only)
   uint32_t scan_mark_ = 2;  ///< scan number << 1 (even; the low bit of a cell mark flags an end cell)
   std::vector<float> lut_;  ///< probability by quantised log-odds
   float lut_scale_;

@@ -74,6 +74,10 @@ public:
 
 private:
   std::vector<std::unique_ptr<grid::OccupancyGrid>> grids_;
+  // Per-scan scratch space, kept to avoid allocations in the per-scan path (contents meaningless between calls).
+  mutable std::vector<Eigen::Vector2d> sparse_buffer_;
+  std::vector<Eigen::Vector2d> world_buffer_;
+  std::vector<double> range_buffer_;
 };
 }  // namespace slam
 }  // namespace alandr

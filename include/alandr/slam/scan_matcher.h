@@ -61,9 +61,10 @@ class ScanMatcher
 public:
   explicit ScanMatcher(const ScanMatcherParams& params = ScanMatcherParams()) : params_(params) {}
   /// Matches base-frame points (m) against one grid, starting at 'seed' (base_link in map), at most 'iterations'
-  /// Gauss-Newton steps. The prior (if enabled) pulls towards 'prior'.
+  /// Gauss-Newton steps. The prior (if enabled) pulls towards 'prior'. With with_covariance false the result's
+  /// covariance is left at identity (coarse levels and heading seeds of MultiResMap need only pose and score).
   MatchResult match(const grid::OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& points_base,
-                    const Pose2D& seed, int iterations, const Pose2D& prior) const;
+                    const Pose2D& seed, int iterations, const Pose2D& prior, bool with_covariance = true) const;
   MatchResult match(const grid::OccupancyGrid& grid, const std::vector<Eigen::Vector2d>& points_base,
                     const Pose2D& seed, int iterations) const
   {
