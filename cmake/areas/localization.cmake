@@ -64,8 +64,9 @@ foreach(node localizer_node map_server map_saver)
 endforeach()
 
 if(CATKIN_ENABLE_TESTING)
-  # End to end in the simulator on test/data/scene1_world_map. localization_global.test (>= 9 of 10 global
-  # localisations within 30 s) and localization_kidnap.test (recovery within 60 s) do not pass yet and are not
-  # registered; run them by hand with rostest alandr localization_global.test (see doc/localization.md).
+  # End to end in the simulator on test/data/scene1_world_map: tracking (5 cm / 2 deg over 60 s), global
+  # localisation (>= 9 of 10 within 10 cm after 30 s), kidnapping (recovered within 60 s).
   add_rostest(test/ros/localization_tracking.test)
+  add_rostest(test/ros/localization_global.test)
+  add_rostest(test/ros/localization_kidnap.test)
 endif()

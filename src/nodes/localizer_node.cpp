@@ -89,6 +89,7 @@ void LocalizerNode::readParameters()
   private_nh_.param("resample_min_ess", p.resample_min_ess, p.resample_min_ess);
   private_nh_.param("recovery_alpha_slow", p.recovery_alpha_slow, p.recovery_alpha_slow);
   private_nh_.param("recovery_alpha_fast", p.recovery_alpha_fast, p.recovery_alpha_fast);
+  private_nh_.param("recovery_min_fraction", p.recovery_min_fraction, p.recovery_min_fraction);
   private_nh_.param("laser_model_type", p.laser_model_type, p.laser_model_type);
   private_nh_.param("laser_max_beams", p.laser_max_beams, p.laser_max_beams);
   private_nh_.param("laser_z_hit", p.laser_z_hit, p.laser_z_hit);

@@ -81,6 +81,7 @@ bool setParam(LocalizerParams& p, const std::string& name, const std::string& va
       {"update_min_a", &p.update_min_a},
       {"recovery_alpha_slow", &p.recovery_alpha_slow},
       {"recovery_alpha_fast", &p.recovery_alpha_fast},
+      {"recovery_min_fraction", &p.recovery_min_fraction},
       {"laser_z_hit", &p.laser_z_hit},
       {"laser_z_rand", &p.laser_z_rand},
       {"laser_sigma_hit", &p.laser_sigma_hit},

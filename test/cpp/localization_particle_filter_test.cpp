@@ -161,6 +161,32 @@ TEST(Recovery, RandomFractionFollowsTheSlowAndFastAverages)
   EXPECT_EQ(m.randomFraction(), 0.0);
 }
 
+TEST(Recovery, DeadBandAndAFrozenReferenceWhileSpread)
+{
+  RecoveryParams p;
+  p.alpha_slow = 0.1;
+  p.alpha_fast = 0.5;
+  p.min_fraction = 0.5;
+  RecoveryMonitor m(p);
+  for (int i = 0; i < 50; ++i)
+  {
+    m.update(1.0);
+  }
+  m.update(0.7);  // w_fast 0.85, w_slow 0.97: a fraction of 0.12, inside the dead band
+  EXPECT_EQ(m.randomFraction(), 0.0) << "w_fast " << m.wFast() << ", w_slow " << m.wSlow();
+  // A spread set (global localisation) fits badly: only w_fast follows it, w_slow keeps the localised reference.
+  for (int i = 0; i < 10; ++i)
+  {
+    m.update(0.05, false);
+  }
+  EXPECT_NEAR(m.wSlow(), 1.0 + 0.1 * (0.7 - 1.0), 1e-12);
+  EXPECT_GT(m.randomFraction(), 0.9) << "w_fast " << m.wFast() << ", w_slow " << m.wSlow();
+  m.resetFast();
+  EXPECT_GT(m.wSlow(), 0.9) << "resetFast keeps w_slow";
+  m.update(0.97, false);
+  EXPECT_NEAR(m.randomFraction(), 0.0, 1e-12) << "w_fast restarts at the next likelihood";
+}
+
 TEST(Clustering, SeparatesModesAndComputesWeightedStatistics)
 {
   std::mt19937 rng(42);
@@ -302,5 +328,7 @@ TEST(ParticleFilter, RecoveryInjectsRandomParticlesAfterALikelihoodDrop)
   EXPECT_GT(fraction, 0.3);
   const int injected = pf.resample(rng, far);
   EXPECT_NEAR(injected, 500 * fraction, 5 * std::sqrt(500 * fraction * (1 - fraction)));
-  EXPECT_EQ(pf.recovery().randomFraction(), 0.0) << "averages restart after an injection";
+  EXPECT_NEAR(pf.recovery().randomFraction(), fraction, 1e-12)
+      << "unlike amcl, the averages persist after an injection (Prob. Robotics Table 8.3), so that the filter keeps "
+         "injecting while the likelihood stays low";
 }

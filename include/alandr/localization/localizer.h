@@ -8,7 +8,9 @@
 // initial pose, nomotion request); (3) predict with the odometry model over the motion since the last update; (4) take
 // every k-th beam (amcl's laser_max_beams step), dropping NaN, inf, below laser_min_range and at/above laser_max_range
 // readings, as endpoints in base_link; (5) update with the likelihood field (annealed while the particles are spread,
-// see laser_sigma_hit_max); (6) estimate the pose from the best cluster; (7) resample every resample_interval updates.
+// see laser_sigma_hit_max); (6) estimate the pose from the best cluster; (7) resample every resample_interval updates,
+// with recovery particles only while the set is compact (position spread <= 0.5 m), and roughen the resampled set
+// while annealing.
 // Between updates the pose follows the odometry through the map->odom transform.
 #ifndef ALANDR_LOCALIZATION_LOCALIZER_H
 #define ALANDR_LOCALIZATION_LOCALIZER_H
@@ -44,6 +46,7 @@ struct LocalizerParams
   double resample_min_ess = 0.0;   ///< not in amcl: resample only below this fraction of N effective samples (0: off)
   double recovery_alpha_slow = 0.0;
   double recovery_alpha_fast = 0.0;
+  double recovery_min_fraction = 0.7;  ///< not in amcl: dead band of the random fraction (recovery.h)
   // Laser model
   std::string laser_model_type = "likelihood_field";
   int laser_max_beams = 30;
@@ -95,6 +98,8 @@ struct ScanOutcome
   int beams_used = 0;
   int particles = 0;              ///< particles after this scan
   double likelihood_scale = 1.0;  ///< annealing factor (sigma_hit / sigma_eff)^2 applied at this update
+  double w_slow = 0.0;            ///< recovery monitor's long-term average of the per-beam likelihood
+  double w_fast = 0.0;            ///< and its short-term average (random particles while w_fast < w_slow)
   Pose2D pose;                    ///< map -> base_link at the scan
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
@@ -152,6 +157,7 @@ public:
 private:
   void ensureField(double max_range);
   void estimate();
+  void roughen(double sigma);
 
   LocalizerParams params_;
   maps::OccupancyMap map_;
@@ -172,6 +178,7 @@ private:
   Pose2D pose_;
   Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();
   Pose2D map_to_odom_;
+  bool converged_ = false;  ///< the set was compact (localised) at the last update
   std::vector<Eigen::Vector2d> endpoints_;
 };
 }  // namespace localization

@@ -67,7 +67,8 @@ public:
   /// Correction: w_i <- w_i * exp(log_likelihood(pose_i)), normalised. The recovery monitor gets
   /// w_avg = mean_i exp(recovery_exponent * log_likelihood(pose_i)) (recovery_exponent = 1: amcl's total weight;
   /// 1/beams for a product model, so that the average is a per-beam likelihood and does not underflow).
-  SensorUpdateStats update(const LogLikelihood& log_likelihood, double recovery_exponent = 1.0);
+  /// learn_slow: whether the recovery monitor's w_slow learns from this update (RecoveryMonitor::update).
+  SensorUpdateStats update(const LogLikelihood& log_likelihood, double recovery_exponent = 1.0, bool learn_slow = true);
 
   /// Low-variance KLD resampling with recovery particles from `random_pose` (may be empty when recovery is off).
   /// Returns the number of random particles drawn.

@@ -12,6 +12,14 @@ namespace localization
 {
 namespace
 {
+/// m: the filter counts as localised while its particles' position spread (the root of the trace of their position
+/// covariance) is below this, the size of a KLD / cluster bin.
+constexpr double CONVERGED_SPREAD_M = 0.5;
+/// Roughening std during annealing, as a fraction of laser_sigma_hit (position) and, for the heading, divided by a
+/// typical beam length (a heading error of d / lever moves the endpoints at that range by d).
+constexpr double ROUGHENING_FRACTION = 0.5;
+constexpr double ROUGHENING_LEVER_M = 2.0;
+
 void require(bool ok, const std::string& name, double value, const std::string& rule)
 {
   if (!ok)
@@ -36,6 +44,7 @@ ParticleFilterParams filterParams(const LocalizerParams& p)
   f.kld.kld_z = p.kld_z;
   f.recovery.alpha_slow = p.recovery_alpha_slow;
   f.recovery.alpha_fast = p.recovery_alpha_fast;
+  f.recovery.min_fraction = p.recovery_min_fraction;
   return f;
 }
 
@@ -71,6 +80,8 @@ void validate(const LocalizerParams& p)
           "in [0, 1]");
   require(p.recovery_alpha_fast >= 0.0 && p.recovery_alpha_fast <= 1.0, "recovery_alpha_fast", p.recovery_alpha_fast,
           "in [0, 1]");
+  require(p.recovery_min_fraction >= 0.0 && p.recovery_min_fraction < 1.0, "recovery_min_fraction",
+          p.recovery_min_fraction, "in [0, 1)");
   parseLaserModelType(p.laser_model_type);
   require(p.laser_max_beams >= 2, "laser_max_beams", p.laser_max_beams, ">= 2");
   require(p.laser_z_hit >= 0.0, "laser_z_hit", p.laser_z_hit, ">= 0");
@@ -181,6 +192,22 @@ Pose2D Localizer::randomFreePose(std::mt19937& rng) const
   return Pose2D(p.x(), p.y(), normalizeAngle(-PI + 2.0 * PI * unit(rng)));
 }
 
+void Localizer::roughen(double sigma)
+{
+  // Roughening (Gordon et al. 1993) while annealing: the resampled copies are diffused on the scale of the sensor
+  // model's sigma, so that the set keeps exploring the inside of its modes while the likelihood is sharpened, instead
+  // of settling a few centimetres off around whichever copies happened to be drawn (the motion model alone barely
+  // moves particles sideways).
+  std::normal_distribution<double> xy(0.0, ROUGHENING_FRACTION * sigma);
+  std::normal_distribution<double> yaw(0.0, ROUGHENING_FRACTION * sigma / ROUGHENING_LEVER_M);
+  std::vector<Particle> set = filter_.particles();
+  for (Particle& p : set)
+  {
+    p.pose = Pose2D(p.pose.x + xy(rng_), p.pose.y + xy(rng_), normalizeAngle(p.pose.theta + yaw(rng_)));
+  }
+  filter_.setParticles(std::move(set));
+}
+
 void Localizer::estimate()
 {
   const std::vector<PoseCluster> clusters = filter_.clusters();
@@ -278,12 +305,14 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   // likelihood is scaled by (sigma_hit / sigma_eff)^2 with sigma_eff = their position spread, clamped to
   // laser_sigma_hit_max. This is the Gaussian term's likelihood for sigma_eff, so a particle 20 cm from the truth is
   // not outscored by a wrong pose during global localisation; once the set has converged, sigma_eff = sigma_hit.
+  const PoseCluster all = particleStatistics(filter_.particles());
+  const double spread = std::sqrt(std::max(0.0, all.covariance(0, 0) + all.covariance(1, 1)));
+  converged_ = spread <= CONVERGED_SPREAD_M;
   double scale = 1.0;
+  double sigma_eff = params_.laser_sigma_hit;
   if (model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB && params_.laser_sigma_hit_max > params_.laser_sigma_hit)
   {
-    const PoseCluster all = particleStatistics(filter_.particles());
-    const double spread = std::sqrt(std::max(0.0, all.covariance(0, 0) + all.covariance(1, 1)));
-    const double sigma_eff = std::min(params_.laser_sigma_hit_max, std::max(params_.laser_sigma_hit, spread));
+    sigma_eff = std::min(params_.laser_sigma_hit_max, std::max(params_.laser_sigma_hit, spread));
     scale = (params_.laser_sigma_hit / sigma_eff) * (params_.laser_sigma_hit / sigma_eff);
   }
   out.likelihood_scale = scale;
@@ -291,9 +320,14 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   const double recovery_exponent = model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB
                                        ? 1.0 / (scale * static_cast<double>(endpoints_.size()))
                                        : 1.0;
+  // w_slow is the reference likelihood of a localised filter: it learns only while the set is compact, not from a set
+  // spread over several hypotheses (global localisation, recovery), whose low average would make any wrong mode it
+  // then settles on look good.
   const SensorUpdateStats stats = filter_.update([&field, scale, this](const Pose2D& pose)
                                                  { return scale * field.scanLogWeight(pose, endpoints_); },
-                                                 recovery_exponent);
+                                                 recovery_exponent, converged_);
+  out.w_slow = filter_.recovery().wSlow();
+  out.w_fast = filter_.recovery().wFast();
   estimate();
   map_to_odom_ = compose(pose_, inverse(odom_pose));
   force_update_ = false;
@@ -306,11 +340,17 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   if (++updates_since_resample_ >= params_.resample_interval && degenerate)
   {
     updates_since_resample_ = 0;
-    const bool recovery = params_.recovery_alpha_slow > 0.0 && params_.recovery_alpha_fast > 0.0;
+    // Random particles only when the filter believes it is localised (a compact set) but fits worse than it used to:
+    // a set that is still spread needs no more spreading.
+    const bool recovery = params_.recovery_alpha_slow > 0.0 && params_.recovery_alpha_fast > 0.0 && converged_;
     out.random_particles = filter_.resample(
         rng_, recovery ? ParticleFilter::PoseSampler([this](std::mt19937& rng) { return randomFreePose(rng); })
                        : ParticleFilter::PoseSampler());
     out.resampled = true;
+    if (scale < 1.0)
+    {
+      roughen(params_.laser_sigma_hit);
+    }
   }
   out.status = ScanOutcome::Status::UPDATED;
   out.pose = pose_;

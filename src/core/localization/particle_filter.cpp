@@ -49,7 +49,7 @@ void ParticleFilter::initFromSampler(const PoseSampler& sampler, int count, std:
     p.pose = sampler(rng);
     p.weight = 1.0 / count;
   }
-  recovery_.reset();
+  recovery_.resetFast();
 }
 
 void ParticleFilter::setParticles(std::vector<Particle> particles)
@@ -76,7 +76,7 @@ void ParticleFilter::predict(const MotionModel& model, const Pose2D& odom_prev, 
   model.sampleAll(particles_, odom_prev, odom_now, rng);
 }
 
-SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, double recovery_exponent)
+SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, double recovery_exponent, bool learn_slow)
 {
   SensorUpdateStats stats;
   const size_t n = particles_.size();
@@ -127,7 +127,7 @@ SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, do
     w_avg += std::isfinite(v) ? v : 0.0;
   }
   w_avg /= static_cast<double>(n);
-  recovery_.update(w_avg);
+  recovery_.update(w_avg, learn_slow);
   stats.w_avg = w_avg;
   stats.max_log_likelihood = max_ll;
   stats.effective_sample_size = sum_sq > 0.0 ? 1.0 / sum_sq : 0.0;
@@ -181,10 +181,6 @@ int ParticleFilter::resample(std::mt19937& rng, const PoseSampler& random_pose)
     p.weight = w;
   }
   particles_ = std::move(next);
-  if (w_diff > 0.0)
-  {
-    recovery_.reset();
-  }
   return random_count;
 }
 

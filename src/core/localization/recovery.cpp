@@ -8,13 +8,16 @@ namespace alandr
 {
 namespace localization
 {
-void RecoveryMonitor::update(double w_avg)
+void RecoveryMonitor::update(double w_avg, bool learn_slow)
 {
   if (!std::isfinite(w_avg) || w_avg < 0.0)
   {
     return;
   }
-  w_slow_ = w_slow_ == 0.0 ? w_avg : w_slow_ + params_.alpha_slow * (w_avg - w_slow_);
+  if (learn_slow)
+  {
+    w_slow_ = w_slow_ == 0.0 ? w_avg : w_slow_ + params_.alpha_slow * (w_avg - w_slow_);
+  }
   w_fast_ = w_fast_ == 0.0 ? w_avg : w_fast_ + params_.alpha_fast * (w_avg - w_fast_);
 }
 
@@ -24,12 +27,18 @@ double RecoveryMonitor::randomFraction() const
   {
     return 0.0;
   }
-  return std::max(0.0, 1.0 - w_fast_ / w_slow_);
+  const double fraction = 1.0 - w_fast_ / w_slow_;
+  return fraction >= params_.min_fraction && fraction > 0.0 ? fraction : 0.0;
 }
 
 void RecoveryMonitor::reset()
 {
   w_slow_ = 0.0;
+  w_fast_ = 0.0;
+}
+
+void RecoveryMonitor::resetFast()
+{
   w_fast_ = 0.0;
 }
 }  // namespace localization
