@@ -126,6 +126,15 @@ def test_blocked_path_is_replanned_then_reached(clock):
     assert [s for s, _ in result.history][:4] == ['Initialise', 'TravelToBlock', 'TravelToBlock', 'TravelToBlock']
 
 
+def test_a_refined_approach_pose_is_the_one_reoriented_to(clock):
+    ports = FakePorts(clock)
+    ports.drive_results = [Result(True, value=(0.4, -0.5, -2.0))]   # the port chose again on a better map
+    result, _ = run(ports, clock)
+    assert result.success
+    turns = [c[1] for c in ports.calls if c[0] == 'turn_to']
+    assert turns == [pytest.approx(-2.0), pytest.approx(1.0)]
+
+
 def test_always_blocked_gives_up_with_reason(clock):
     ports = FakePorts(clock)
     ports.drive_results = [Result(False, BLOCKED + ': obstacle')] * 10

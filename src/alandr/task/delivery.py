@@ -14,7 +14,8 @@ Ports used (all times in seconds, points and poses in the `world` frame as (x, y
   dropoff_point() -> (x, y)
   choose_approach(target_xy, purpose) -> Result        value = base pose from which the arm reaches target_xy
                                                        (purpose 'pick' or 'place'); reason 'unreachable' if none
-  drive_to(pose, timeout_s) -> Result                  reason 'blocked' when the way is blocked (we replan)
+  drive_to(pose, timeout_s) -> Result                  reason 'blocked' when the way is blocked (we replan);
+                                                       value = the pose actually approached, if the port refined it
   turn_to(yaw, timeout_s) -> Result
   pick(target_xy, timeout_s) -> Result                 value = block (x, y); reasons 'no blob', 'unreachable',
                                                        'suction not confirmed', 'timeout'
@@ -92,6 +93,8 @@ class Travel(State):
         ctx.blackboard[f'{self.purpose}_pose'] = approach.value
         drive = self.ports.drive_to(approach.value, ctx.remaining())
         if drive.ok:
+            if drive.value is not None:     # the port refined the approach on the way (a better map near it)
+                ctx.blackboard[f'{self.purpose}_pose'] = drive.value
             return 'arrived'
         if drive.reason.startswith(BLOCKED):
             ctx.reason = drive.reason

@@ -1,0 +1,22 @@
+# task_node parameters (loaded by launch/deliver.launch). Defaults live in alandr.nodes.task_node.TaskNodeParams,
+# alandr.task.delivery.DeliveryParams and alandr.task.approach.ApproachParams; this file repeats only what a user
+# is likely to change. Times are s of sim time.
+
+# Start-up: stand still until this sim time. Workaround: slam_node processes a scan stamped in the first second
+# about 10 s later (after waiting for the odom tf) and then resets its map and pose to the start pose ("time jumped
+# back by 10 s"); a robot that has moved by then is lost. Standing still until then makes that reset harmless.
+min_start_time_s: 15.0
+
+# Mission (DeliveryParams)
+init_timeout_s: 120.0
+travel_timeout_s: 300.0
+grasp_timeout_s: 180.0
+release_timeout_s: 90.0
+min_map_coverage: 0.6        # known fraction around the block region below which Initialise turns on the spot
+travel_attempts: 4
+grasp_attempts: 3
+
+# Approach poses (ApproachParams, TaskNodeParams)
+footprint_margin_m: 0.03     # m, approach poses this clear of mapped obstacles (known free cells)
+search_step_m: 0.15          # m, LOOK grid spacing when no blob is seen
+search_rings: 1

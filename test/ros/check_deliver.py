@@ -1,0 +1,82 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""rostest checker for test/ros/deliver.test: one full delivery succeeds, judged from ground truth, no collision.
+
+Parameters (private):
+  ~world: world file; ~block_x, ~block_y, ~block_yaw: where sim/set_block_pose puts the block (world, on the floor)
+  ~sim_time_limit_s (600): sim seconds the delivery may take; ~wall_deadline_s (90): wall s for the stack to come up
+Ground truth (sim/get_block_pose) and sim/collisions are read for evaluation only.
+"""
+import math
+import sys
+import threading
+import time
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from std_msgs.msg import String, UInt32
+
+from alandr.msg import DeliverAction, DeliverGoal
+from alandr.sim.world import load_world
+from alandr.srv import GetBlockPose, SetBlockPose
+from alandr.task.evaluation import judge_delivery
+
+
+class DeliverTest(unittest.TestCase):
+    def test_delivery(self):
+        rospy.init_node('check_deliver')
+        lock = threading.Lock()
+        seen = {'collisions': None, 'states': []}
+
+        def on_collisions(msg):
+            with lock:
+                seen['collisions'] = msg.data
+
+        def on_state(msg):
+            with lock:
+                seen['states'].append(msg.data)
+
+        rospy.Subscriber('sim/collisions', UInt32, on_collisions)
+        rospy.Subscriber('task/state', String, on_state)
+        world_path = rospy.get_param('~world')
+        world = load_world(world_path)
+        client = actionlib.SimpleActionClient('deliver', DeliverAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(rospy.get_param('~wall_deadline_s', 90.0))),
+                        'no deliver action server')
+        rospy.wait_for_service('sim/set_block_pose', 30.0)
+        placed = rospy.ServiceProxy('sim/set_block_pose', SetBlockPose)(
+            x=rospy.get_param('~block_x'), y=rospy.get_param('~block_y'), z=0.0, yaw=rospy.get_param('~block_yaw'))
+        self.assertTrue(placed.success, placed.message)
+        start_sim, start_wall = rospy.get_time(), time.monotonic()
+        limit = rospy.get_param('~sim_time_limit_s', 600.0)
+        client.send_goal(DeliverGoal(world=world_path))
+        finished = client.wait_for_result(rospy.Duration(limit))
+        if not finished:
+            client.cancel_goal()
+        result = client.get_result()
+        sim_s, wall_s = rospy.get_time() - start_sim, time.monotonic() - start_wall
+        self.assertTrue(finished, f'no result within {limit:.0f} s of sim time; states {seen["states"]}')
+        self.assertIsNotNone(result)
+        durations = ', '.join(f'{n} {d:.1f}' for n, d in zip(result.state_names, result.state_durations) if d > 0)
+        rospy.loginfo(f'check_deliver: task says success={result.success} reason={result.reason!r} in {sim_s:.1f} s '
+                      f'sim, {wall_s:.1f} s wall ({durations})')
+        get = rospy.ServiceProxy('sim/get_block_pose', GetBlockPose)
+        a = get()
+        rospy.sleep(1.0)
+        b = get()
+        speed = math.dist((a.x, a.y, a.z), (b.x, b.y, b.z)) / max((b.stamp - a.stamp).to_sec(), 1e-6)
+        verdict = judge_delivery(world, (b.x, b.y, b.z), speed)
+        rospy.loginfo(f'check_deliver: ground truth: block at ({b.x:.3f}, {b.y:.3f}, {b.z:.3f}), '
+                      f'{verdict.distance_m:.3f} m from the drop-off point: {verdict.success} {verdict.reason}')
+        self.assertTrue(result.success, f'task failed: {result.reason}')
+        self.assertTrue(verdict.success, verdict.reason)
+        with lock:
+            collisions = seen['collisions']
+        self.assertIsNotNone(collisions, 'no sim/collisions message')
+        self.assertEqual(collisions, 0, f'{collisions} collision contacts during the delivery')
+
+
+if __name__ == '__main__':
+    rostest.rosrun('alandr', 'check_deliver', DeliverTest, sys.argv)
