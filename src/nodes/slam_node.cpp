@@ -177,6 +177,16 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
   const auto t_start = std::chrono::steady_clock::now();
   const ros::Time stamp = scan->header.stamp;
   const double wall = ros::WallTime::now().toSec();
+  const ros::Time now = ros::Time::now();
+  if (!last_scan_stamp_.isZero() && stamp <= last_scan_stamp_ && now >= last_scan_clock_)
+  {
+    if (scan_warn_.ready(wall))
+    {
+      ROS_WARN_STREAM("slam_node: scan at " << stamp << " is not newer than the last processed scan ("
+                                            << last_scan_stamp_ << ") and the clock did not go back: stale, dropped");
+    }
+    return;
+  }
   Pose2D laser_in_base;
   if (node_params_.use_tf_scan_transformation)
   {
@@ -221,6 +231,8 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
     }
   }
 
+  last_scan_stamp_ = stamp;
+  last_scan_clock_ = now;
   slam::ScanInput in;
   in.stamp = stamp.toSec();
   in.points_base = f.points_base;

@@ -120,6 +120,11 @@ private:
   bool have_odom_pose_ = false;
   int scans_ = 0;
   double time_sum_ms_ = 0.0;
+  /// Stamp of the last scan handed to the core and the clock then: a scan older than that one while the clock
+  /// has not gone back is stale (released late by the tf filter) and dropped; when the clock itself goes back (a
+  /// looping bag) the scan goes to the core, which resets.
+  ros::Time last_scan_stamp_;
+  ros::Time last_scan_clock_;
 };
 }  // namespace nodes
 }  // namespace alandr
