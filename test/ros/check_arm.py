@@ -26,6 +26,7 @@ from alandr.msg import ArmAction, ArmGoal
 from alandr.robot import load_robot
 from alandr.sim.simulator import rotation_to_quaternion
 from alandr.srv import GetBlockPose, SetBlockPose
+from waiting import wait_for as wait_until
 
 WALL_TIMEOUT = 60.0
 TRIALS = 20
@@ -33,12 +34,7 @@ PLACE_TOLERANCE_M = 0.02     # block centre (x, y) from the place point once it 
 
 
 def wait_for(condition, what, timeout=WALL_TIMEOUT):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f'timed out after {timeout} s (wall) waiting for {what}')
+    wait_until(condition, what, timeout)
 
 
 class ArmCheck(unittest.TestCase):

@@ -27,6 +27,7 @@ from nav_msgs.msg import Odometry
 from std_srvs.srv import Empty
 
 from alandr.srv import SetRobotPose
+from waiting import wait_for
 
 WALL_STARTUP_S = 60.0
 # A loop in the free west part of scene1 (world frame), clear of the sofa, plant, desk and walls by >= 0.45 m.
@@ -125,15 +126,6 @@ class Estimates:
             return self.msgs[-1] if self.msgs else None
 
 
-def wait_for(condition, wall_timeout, what):
-    deadline = time.time() + wall_timeout
-    while not rospy.is_shutdown() and time.time() < deadline:
-        if condition():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f'timed out after {wall_timeout} s of wall time waiting for {what}')
-
-
 def error_of(estimate, truth):
     gt = truth.at(estimate[0])
     if gt is None:
@@ -146,13 +138,13 @@ class LocalizationTest(unittest.TestCase):
         self.mode = rospy.get_param('~mode', 'tracking')
         self.truth = GroundTruth()
         self.estimates = Estimates()
-        wait_for(lambda: self.truth.latest() is not None, WALL_STARTUP_S, '/ground_truth')
-        wait_for(lambda: self.estimates.last() is not None, WALL_STARTUP_S, 'the first /amcl_pose')
+        wait_for(lambda: self.truth.latest() is not None, '/ground_truth', WALL_STARTUP_S, poll_s=0.05)
+        wait_for(lambda: self.estimates.last() is not None, 'the first /amcl_pose', WALL_STARTUP_S, poll_s=0.05)
         self.driver = Driver(self.truth)
 
     def drive_for(self, sim_seconds, wall_timeout):
         end = rospy.get_time() + sim_seconds
-        wait_for(lambda: rospy.get_time() >= end, wall_timeout, f'{sim_seconds} s of sim time')
+        wait_for(lambda: rospy.get_time() >= end, f'{sim_seconds} s of sim time', wall_timeout, poll_s=0.05)
 
     def test_localization(self):
         getattr(self, 'check_' + self.mode)()

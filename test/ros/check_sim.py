@@ -17,8 +17,13 @@ from std_msgs.msg import UInt32
 
 from alandr.robot import load_robot
 from alandr.srv import GetBlockPose, ResetSim, SetRobotPose
+from waiting import wait_for as wait_until
 
 WALL_TIMEOUT = 30.0
+
+
+def wait_for(condition, what, timeout=WALL_TIMEOUT):
+    wait_until(condition, what, timeout)
 
 
 class Latest:
@@ -37,15 +42,6 @@ class Latest:
             self.count += 1
             if hasattr(msg, 'header'):
                 self.stamps.append(msg.header.stamp.to_sec())
-
-
-def wait_for(condition, what, timeout=WALL_TIMEOUT):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f'timed out after {timeout} s (wall) waiting for {what}')
 
 
 class SimCheck(unittest.TestCase):
