@@ -14,8 +14,8 @@ export PATH="/usr/bin:${PATH}"
 rm -rf "${results}"
 mkdir -p "${results}"
 
-echo "== gtest and rostest (catkin_make run_tests)"
-(cd "${ws}" && catkin_make run_tests -j"${JOBS:-2}" -DPYTHON_EXECUTABLE=/usr/bin/python3) 2>&1 | tee "${ws}/run_tests.log" \
+echo "== gtest and rostest (catkin_make run_tests, one at a time: full stacks share 2 cores)"
+(cd "${ws}" && catkin_make run_tests -j1 -DPYTHON_EXECUTABLE=/usr/bin/python3) 2>&1 | tee "${ws}/run_tests.log" \
   | grep -E '^\[( +OK|  FAILED|  PASSED) |^\[ROSTEST\]|^\[Testcase|FAILURE|ERROR' || true
 
 echo "== pytest"

@@ -177,8 +177,12 @@ class ArmCheck(unittest.TestCase):
                                                 rospy.Duration(WALL_TIMEOUT))
         result = self.client.get_result()
         self.assertTrue(result.success, result.message)
-        with self.lock:
-            np.testing.assert_allclose(self.joints, q_goal, atol=0.002)
+
+        def at_goal():
+            with self.lock:
+                return np.allclose(self.joints, q_goal, rtol=0.0, atol=0.002)
+        # joint_states reach this checker a little after the result under load: wait for them, same tolerance.
+        wait_for(at_goal, f'joint_states within 0.002 rad of {q_goal}', timeout=5.0)
         goal = ArmGoal(type=ArmGoal.POSE)
         goal.pose.header.frame_id = 'base_link'
         position, R_goal = np.array([0.42, -0.08, 0.12]), tool_down_rotation(0.7)
