@@ -9,6 +9,7 @@
 <launch>
   <arg name="world" default="$(find alandr)/worlds/scene1.yaml"/>
   <arg name="seed" default="0"/>
+  <arg name="mode" default="slam"/>
   <arg name="rate" default="1.0"/>
   <arg name="start_x" default="-2.7"/>
   <arg name="start_y" default="-2.0"/>
@@ -27,7 +28,10 @@
     <arg name="start_yaw" value="$(arg start_yaw)"/>
     <arg name="gui" value="$(arg gui)"/>
   </include>
-  <include file="$(find alandr)/launch/slam.launch">
+  <node if="$(eval mode != 'slam')" name="mode_refused" pkg="rostopic" type="rostopic" required="true" output="screen"
+        args="echo --once -n 1 /navigate_mode_$(arg mode)_is_not_supported_yet_use_mode_slam"
+        launch-prefix="sh -c 'echo navigate.launch: mode:=$(arg mode) is not supported yet, use mode:=slam; exit 2' --"/>
+  <include if="$(eval mode == 'slam')" file="$(find alandr)/launch/slam.launch">
     <arg name="start_x" value="$(arg start_x)"/>
     <arg name="start_y" value="$(arg start_y)"/>
     <arg name="start_yaw" value="$(arg start_yaw)"/>
