@@ -4,7 +4,8 @@
      task_node runs one delivery, prints the result and the ground-truth verdict, and exits; it is required, so the
      launch ends with it.
      roslaunch alandr deliver.launch [world:=FILE] [seed:=N] [mode:=slam|amcl] [rate:=R] [gui:=false]
-                                     [record:=false] [bag:=FILE] [start_x:=X start_y:=Y start_yaw:=YAW]
+                                     [record:=false] [bag:=FILE] [result_file:=FILE.json]
+                                     [start_x:=X start_y:=Y start_yaw:=YAW]
                                      [controller:=pd|pursuit] [auto_start:=true] -->
 <launch>
   <arg name="world" default="$(find alandr)/worlds/scene1.yaml"/>
@@ -19,6 +20,7 @@
   <arg name="auto_start" default="true"/>
   <arg name="controller" default="pd"/>
   <arg name="bag" default=""/>
+  <arg name="result_file" default=""/>
 
   <include file="$(find alandr)/launch/navigate.launch">
     <arg name="world" value="$(arg world)"/>
@@ -43,6 +45,7 @@
     <rosparam command="load" file="$(find alandr)/config/task.yaml"/>
     <param name="world" value="$(arg world)"/>
     <param name="auto_start" value="$(arg auto_start)"/>
+    <param name="result_file" value="$(arg result_file)"/>
   </node>
 
   <!-- record:=true: the topics render_bag and replay_slam.launch read, into output/deliver_<date-time>.bag, or into
