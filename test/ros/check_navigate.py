@@ -32,6 +32,7 @@ from alandr.nodes import nav_common
 from alandr.msg import NavigateAction, NavigateGoal
 from alandr.planning import polyline
 from alandr.sim.world import Box, load_world
+from waiting import wait_for
 
 WALL_DEADLINE_S = 90.0  # wall seconds to wait for the stack to come up
 
@@ -100,14 +101,6 @@ class NavigateTest(unittest.TestCase):
         with cls.lock:
             cls.plan = pts
 
-    def wait_for(self, what, condition, deadline_s=WALL_DEADLINE_S):
-        end = time.time() + deadline_s
-        while time.time() < end and not rospy.is_shutdown():
-            if condition():
-                return
-            time.sleep(0.1)
-        self.fail(f'timed out after {deadline_s:.0f} s waiting for {what}')
-
     def target(self, x, y, yaw=None):
         msg = PoseStamped()
         msg.header.frame_id = self.frame
@@ -130,12 +123,12 @@ class NavigateTest(unittest.TestCase):
         self.fail(f'navigate to ({x:.2f}, {y:.2f}) gave no result within {timeout_s:.0f} s')
 
     def test_1_goal_behind_obstacle_reached(self):
-        self.wait_for('/ground_truth and /sim/collisions', lambda: self.truth is not None
-                      and self.collisions is not None)
+        wait_for(lambda: self.truth is not None and self.collisions is not None, '/ground_truth and /sim/collisions',
+                 WALL_DEADLINE_S)
         self.assertTrue(self.client.wait_for_server(rospy.Duration(WALL_DEADLINE_S)), 'no navigate action server')
-        self.wait_for(f'tf {self.frame} -> base_link', lambda: self.buffer.can_transform(
-            self.frame, 'base_link', rospy.Time(0)))
-        self.wait_for('the first map on /map', lambda: self.have_map)
+        wait_for(lambda: self.buffer.can_transform(self.frame, 'base_link', rospy.Time(0)),
+                 f'tf {self.frame} -> base_link', WALL_DEADLINE_S)
+        wait_for(lambda: self.have_map, 'the first map on /map', WALL_DEADLINE_S)
         time.sleep(0.5)  # planner_node gets the same latched message
         gx, gy = rospy.get_param('~goal_x'), rospy.get_param('~goal_y')
         gyaw = rospy.get_param('~goal_yaw', None)
