@@ -2,11 +2,6 @@
 # alandr.task.delivery.DeliveryParams and alandr.task.approach.ApproachParams; this file repeats only what a user
 # is likely to change. Times are s of sim time.
 
-# Start-up: stand still until this sim time. Workaround: slam_node processes a scan stamped in the first second
-# about 10 s later (after waiting for the odom tf) and then resets its map and pose to the start pose ("time jumped
-# back by 10 s"); a robot that has moved by then is lost. Standing still until then makes that reset harmless.
-min_start_time_s: 15.0
-
 # Mission (DeliveryParams)
 init_timeout_s: 120.0
 travel_timeout_s: 300.0

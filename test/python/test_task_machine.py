@@ -27,6 +27,8 @@ class FakePorts:
         self.approach = Result(True, value=(0.5, -0.2, 1.0))
         self.pick_delay = 0.0
         self.pick_error = None
+        self.arm_reset = Result(True)
+        self.search_result = Result(False, NO_BLOB + ': not seen anywhere in the block region')
 
     def _tick(self, name, *args):
         self.calls.append((name,) + args)
@@ -35,6 +37,10 @@ class FakePorts:
     def wait_ready(self, timeout_s):
         self._tick('wait_ready')
         return Result(True)
+
+    def reset_arm(self, timeout_s):
+        self._tick('reset_arm')
+        return self.arm_reset
 
     def map_coverage(self):
         return self.coverage
@@ -76,6 +82,10 @@ class FakePorts:
         self._tick('locate_block')
         return Result(True, value=(1.0, 0.0))
 
+    def search_block(self, timeout_s):
+        self._tick('search_block')
+        return self.search_result
+
     def place(self, target, timeout_s):
         self._tick('place', tuple(target))
         return Result(True)
@@ -103,8 +113,8 @@ def test_happy_path_visits_every_state_in_order(clock):
     assert [s for s, _ in result.history] == ['Initialise', 'TravelToBlock', 'ReorientAtBlock', 'Grasp',
                                               'TravelToDropoff', 'ReorientAtDropoff', 'Release']
     assert transitions[-1] == DONE
-    assert names(ports) == ['wait_ready', 'choose_approach', 'drive_to', 'turn_to', 'pick', 'choose_approach',
-                            'drive_to', 'turn_to', 'place']
+    assert names(ports) == ['wait_ready', 'reset_arm', 'choose_approach', 'drive_to', 'turn_to', 'pick',
+                            'choose_approach', 'drive_to', 'turn_to', 'place']
     assert ports.calls[-1] == ('place', (2.8, -1.85))
     assert sum(result.durations.values()) == pytest.approx(clock.t)
     assert result.durations['TravelToBlock'] == pytest.approx(2.0)
@@ -115,7 +125,7 @@ def test_sparse_map_triggers_a_mapping_pass(clock):
     ports.coverage = 0.1
     result, _ = run(ports, clock)
     assert result.success
-    assert names(ports)[:2] == ['wait_ready', 'mapping_pass']
+    assert names(ports)[:3] == ['wait_ready', 'reset_arm', 'mapping_pass']
 
 
 def test_blocked_path_is_replanned_then_reached(clock):
@@ -153,13 +163,38 @@ def test_no_blob_is_retried_then_grasped(clock):
     assert names(ports).count('pick') == 3
 
 
-def test_no_blob_every_time_fails_naming_it(clock):
+def test_no_blob_every_time_searches_the_region_then_fails_naming_it(clock):
     ports = FakePorts(clock)
     ports.pick_results = [Result(False, NO_BLOB)] * 10
     result, _ = run(ports, clock, DeliveryParams(grasp_attempts=3))
     assert not result.success
-    assert result.reason.startswith('Grasp: ') and NO_BLOB in result.reason
-    assert names(ports).count('pick') == 3
+    assert result.reason.startswith('SearchBlock: ' + NO_BLOB)
+    assert names(ports).count('pick') == 3 and names(ports).count('search_block') == 1
+
+
+def test_block_found_by_the_region_search_is_approached_and_grasped(clock):
+    ports = FakePorts(clock)
+    ports.pick_results = [Result(False, NO_BLOB)] * 3
+    ports.search_result = Result(True, value=(1.1, -0.55))
+    result, _ = run(ports, clock, DeliveryParams(grasp_attempts=3))
+    assert result.success
+    states = [s for s, _ in result.history]
+    assert states[:7] == ['Initialise', 'TravelToBlock', 'ReorientAtBlock', 'Grasp', 'SearchBlock', 'TravelToBlock',
+                          'ReorientAtBlock']
+    approaches = [c for c in ports.calls if c[0] == 'choose_approach']
+    assert approaches[1] == ('choose_approach', (1.1, -0.55), 'pick')
+    after_search = ports.calls[names(ports).index('search_block'):]
+    assert [c for c in after_search if c[0] == 'pick'] == [('pick', (1.1, -0.55))]
+
+
+def test_the_region_is_searched_once_per_mission(clock):
+    ports = FakePorts(clock)
+    ports.pick_results = [Result(False, NO_BLOB)] * 6
+    ports.search_result = Result(True, value=(1.1, -0.55))
+    result, _ = run(ports, clock, DeliveryParams(grasp_attempts=3))
+    assert not result.success
+    assert result.reason.startswith('Grasp: ' + NO_BLOB)
+    assert names(ports).count('search_block') == 1
 
 
 def test_no_approach_pose_fails_as_unreachable_before_any_motion(clock):
@@ -233,3 +268,38 @@ def test_undeclared_outcome_fails_the_run():
 
     result = StateMachine([Wrong('A', 1.0)], {('A', 'go'): DONE}, 'A').run(Context(clock=FakeClock()))
     assert not result.success and result.reason == "A: undeclared outcome 'went'"
+
+
+def test_every_mission_starts_by_resetting_the_arm_and_fails_naming_it(clock):
+    ports = FakePorts(clock)
+    ports.arm_reset = Result(False, 'arm: transit configuration not reached: timeout')
+    result, _ = run(ports, clock)
+    assert not result.success
+    assert result.reason == 'Initialise: arm: transit configuration not reached: timeout'
+    assert names(ports) == ['wait_ready', 'reset_arm']
+
+
+def test_a_second_mission_on_the_same_ports_starts_afresh(clock):
+    ports = FakePorts(clock)
+    ports.pick_results = [Result(False, UNREACHABLE, value=(0.9, 0.1))]   # mission 1 learns a block position
+    first, _ = run(ports, clock)
+    assert first.success
+    ports.calls.clear()
+    second, _ = run(ports, clock)
+    assert second.success
+    assert names(ports)[:3] == ['wait_ready', 'reset_arm', 'choose_approach']
+    assert ports.calls[2] == ('choose_approach', (0.6, -0.2), 'pick')   # the search point, not mission 1's block
+    assert [s for s, _ in second.history] == ['Initialise', 'TravelToBlock', 'ReorientAtBlock', 'Grasp',
+                                              'TravelToDropoff', 'ReorientAtDropoff', 'Release']
+    assert second.durations['TravelToBlock'] == pytest.approx(2.0)       # not mission 1's two visits
+    assert first.durations['TravelToBlock'] == pytest.approx(4.0)
+
+
+def test_arm_server_gone_mid_grasp_fails_at_once_naming_the_arm(clock):
+    ports = FakePorts(clock)
+    ports.pick_results = [Result(False, 'arm: action server /arm went away (no status for 5.2 s)')]
+    result, _ = run(ports, clock)
+    assert not result.success
+    assert result.reason == 'Grasp: arm: action server /arm went away (no status for 5.2 s)'
+    assert names(ports).count('pick') == 1          # not retried like a missed blob
+    assert 'place' not in names(ports)

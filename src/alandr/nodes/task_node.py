@@ -9,12 +9,17 @@
   sub suction/state (std_msgs/Bool)         holding()
   pub task/state (std_msgs/String, latched) the current state ("Done", "Failed: <reason>" at the end)
   pub task/markers (visualization_msgs/MarkerArray) the state as text over the robot, the target and approach pose
+  srv suction/enable (std_srvs/SetBool, client)  off at the start of every mission (when offered)
 tf: ~global_frame (map) <- ~world_frame (world) and <- ~robot_frame (base_link); never /ground_truth.
 With ~auto_start the node runs one delivery at start-up, prints the result, judges it from ground truth
-(sim/get_block_pose, evaluation only) and exits.
+(sim/get_block_pose, evaluation only) and exits. Otherwise it serves one goal after another; each starts afresh
+(see run_delivery). With ~result_file each delivery also writes a JSON record (see write_result_file); only then
+(or with ~auto_start) the evaluation topics sim/collisions, sim/start_pose and sim/get_block_pose are read.
 """
 import dataclasses
+import json
 import math
+import os
 import sys
 import threading
 import time
@@ -27,7 +32,8 @@ import tf2_ros
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
-from std_msgs.msg import Bool, String
+from std_msgs.msg import Bool, String, UInt32
+from std_srvs.srv import SetBool
 from visualization_msgs.msg import Marker, MarkerArray
 
 from alandr.arm.reach import GraspPlanner
@@ -37,12 +43,12 @@ from alandr.msg import (ArmAction, ArmGoal, DeliverAction, DeliverFeedback, Deli
                         NavigateGoal)
 from alandr.nodes import nav_common
 from alandr.planning.costmap import Costmap, CostmapParams
-from alandr.planning.docking import footprint_collides, robot_rectangles
 from alandr.robot import load_robot
 from alandr.sim.world import load_world, resolve_world_path
 from alandr.task import approach as approach_core
 from alandr.task.delivery import BLOCKED, NO_BLOB, UNREACHABLE, DeliveryParams, Result, build_delivery
 from alandr.task.machine import Context, StateFailure
+from alandr.task.priors import burn_priors
 from alandr.task.search import search_points
 
 
@@ -55,11 +61,22 @@ class TaskNodeParams:
     auto_start: bool = False
     server_wait_s: float = 60.0        # wall s for navigate/arm servers at start-up
     min_start_time_s: float = 0.0      # sim s: Initialise waits until the clock reaches this (see config/task.yaml)
+    fresh_map_s: float = 0.5           # sim s: Initialise waits for a map stamped this long after the goal started
+    result_file: str = ''              # JSON record of each delivery ('' = none)
+    world_priors: bool = True          # the room's walls and the table (world file) are obstacles for the task
+    table_margin_m: float = 0.12       # approach poses keep this from the table (exact; the follower stops at 0.02 m)
+    table_grow_m: float = 0.05         # the table prior is this much larger than the world file's box
+    place_shift_m: float = 0.08        # the block is put this much nearer the table's edge than the drop-off point
+    place_inset_m: float = 0.07        # ... but its centre at least this far inside the edge
+    dock_checks: int = 12              # candidates per map pass checked for a docking plan before giving up
+    view_before_place: bool = False    # viewpoints also before a drop-off approach over unknown cells
+    server_silence_s: float = 60.0     # sim s without server status = gone (a dead one's connection drops at once)
     coverage_margin_m: float = 0.5     # map coverage is measured over the block region grown by this
     footprint_margin_m: float = 0.03   # clearance of approach poses from mapped obstacles
     yaw_tolerance_rad: float = 0.1     # Reorient does nothing when the base is already this close
     search_step_m: float = 0.15        # LOOK grid spacing when the camera sees no blob at the expected point
     search_rings: int = 1
+    search_cover_m: float = 0.3        # SearchBlock: spacing of the search centres over the block region
     view_distances_m: tuple = (1.0, 1.25, 1.5)  # viewpoints around a target whose approach lies over unknown cells
     view_attempts: int = 3
     view_tolerance_m: float = 0.5      # navigate tolerance of the viewpoint
@@ -73,10 +90,13 @@ class Preempted(StateFailure):
 class RosPorts:
     """The ports of alandr.task.delivery over actionlib, tf, /map and suction/state."""
 
-    def __init__(self, node, world):
+    def __init__(self, node, world, started, block_xy=None):
         self.node, self.world, self.p = node, world, node.params
+        self.block_xy = block_xy            # where the goal says the block is (world), else the region's centre
+        self.started = started              # sim s when the goal started: older maps belong to the last mission
         self.failed_approaches = []
         self.over_unknown, self.last_choice = False, None
+        self.looked = []                    # points LOOKed at in this mission (world)
 
     # --- helpers
     def _check(self):
@@ -85,13 +105,34 @@ class RosPorts:
         if self.node.preempt_requested():
             raise Preempted('preempted')
 
+    def _server_gone(self, client, what):
+        """Why the action server behind client is gone ('' while it is there): our goal publisher lost its
+        connection to the server's node (the process died), or its status stayed silent for ~server_silence_s."""
+        ac = client.action_client
+        status = ac.last_status_msg
+        if status is None:
+            return f'{what}: no action server status received'
+        server = status._connection_header['callerid']
+        if not ac.pub_goal.impl.has_connection(server):
+            return f'{what}: action server {rospy.resolve_name(what)} went away ({server} disconnected)'
+        silent = rospy.get_time() - status.header.stamp.to_sec()
+        if silent > self.p.server_silence_s:
+            return f'{what}: action server {rospy.resolve_name(what)} went away (no status for {silent:.1f} s)'
+        return ''
+
     def _wait(self, client, goal, timeout_s, what):
-        """Send goal and wait (sim time) at most timeout_s; cancel on timeout or preemption."""
+        """Send goal and wait (sim time) at most timeout_s; cancel on timeout or preemption; give up at once when
+        the server dies (its connection drops)."""
         client.send_goal(goal)
         deadline = rospy.get_time() + timeout_s
         while not rospy.is_shutdown():
             if client.wait_for_result(rospy.Duration(0.2)):
                 return client.get_state(), client.get_result()
+            gone = self._server_gone(client, what)
+            if gone:
+                client.stop_tracking_goal()
+                rospy.logerr(f'task_node: {gone}')
+                return None, gone
             if rospy.get_time() > deadline or self.node.preempt_requested():
                 client.cancel_goal()
                 client.wait_for_result(rospy.Duration(2.0))
@@ -115,6 +156,8 @@ class RosPorts:
                     why = f'sim time below ~min_start_time_s = {self.p.min_start_time_s:.1f} s'
                 elif self.node.map_msg is None:
                     why = 'no map'
+                elif self.node.map_msg.header.stamp.to_sec() < self.started + self.p.fresh_map_s:
+                    why = f'no map made since the goal started (at {self.started:.1f} s)'
                 else:
                     nav_common.robot_pose(self.node.tf, self.p.global_frame, self.p.robot_frame, 0.5)
                     nav_common.planar_transform(self.node.tf, self.p.global_frame, self.p.world_frame, 0.5)
@@ -123,6 +166,22 @@ class RosPorts:
                 why = str(err)
             time.sleep(0.1)
         return Result(False, f'not ready within {timeout_s:.0f} s: {why}')
+
+    def reset_arm(self, timeout_s):
+        """The arm to its transit configuration and the suction off, whatever the last mission left."""
+        try:
+            rospy.ServiceProxy('suction/enable', SetBool)(False)
+        except (rospy.ServiceException, rospy.ROSException) as err:
+            rospy.logwarn(f'task_node: suction/enable: {err}')
+        goal = ArmGoal(type=ArmGoal.JOINTS, joints=[float(q) for q in self.node.grasp_planner.model.transit],
+                       timeout=max(1.0, timeout_s))
+        state, result = self._wait(self.node.arm, goal, timeout_s, 'arm')
+        if state is None:
+            return Result(False, result)
+        if result is None or not result.success:
+            why = f'{result.reason}: {result.message}' if result is not None else f'goal status {state}'
+            return Result(False, f'arm: transit configuration not reached: {why}')
+        return Result(True)
 
     def map_coverage(self):
         msg = self.node.map_msg
@@ -154,37 +213,39 @@ class RosPorts:
         return Result(True)
 
     def block_search_point(self):
+        if self.block_xy is not None:
+            return tuple(self.block_xy)
         r = self.world.block_region
         return (0.5 * (r.x[0] + r.x[1]), 0.5 * (r.y[0] + r.y[1]))
 
     def dropoff_point(self):
-        return (self.world.dropoff.x, self.world.dropoff.y)
+        """Where the block is put: the drop-off point moved ~place_shift_m towards the table's nearest edge."""
+        return approach_core.place_target((self.world.dropoff.x, self.world.dropoff.y), self.world.table,
+                                          self.p.place_shift_m, self.p.place_inset_m)
 
-    def _is_free(self, costmap, frame):
-        rects = robot_rectangles(self.node.robot)
-
-        def free(pose):
-            mx, my, myaw = nav_common.compose(frame, *pose)
-            return not footprint_collides(costmap, (mx, my, myaw), rects, margin=self.p.footprint_margin_m)
-        return free
+    def _grid(self):
+        """(grid, resolution, origin, T_map_world) of the latest map, with the world's walls and table burnt in."""
+        msg = self.node.map_msg
+        grid = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
+        origin = (msg.info.origin.position.x, msg.info.origin.position.y)
+        frame = nav_common.planar_transform(self.node.tf, self.p.global_frame, self.p.world_frame, 1.0)
+        if self.p.world_priors:
+            grid = burn_priors(grid, msg.info.resolution, origin, frame, self.world,
+                               table_grow_m=self.p.table_grow_m)
+        return grid, msg.info.resolution, origin, frame
 
     def choose_approach(self, target_xy, purpose):
         self._check()
-        msg = self.node.map_msg
-        grid = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
-        frame = nav_common.planar_transform(self.node.tf, self.p.global_frame, self.p.world_frame, 1.0)
-        robot = self.robot_pose_world()
-        surface = self.world.table.top if purpose == 'place' else 0.0
-        # first a pose whose footprint lies on known free cells; only if there is none, one over unknown cells
-        for allow_unknown in (False, True):
-            costmap = Costmap(grid, msg.info.resolution, (msg.info.origin.position.x, msg.info.origin.position.y),
-                              CostmapParams(allow_unknown=allow_unknown))
-            best = approach_core.choose_approach(self.node.grasp_planner, target_xy, purpose, robot_xy=robot[:2],
-                                                 is_free=self._is_free(costmap, frame), surface_z=surface,
-                                                 exclude=self.failed_approaches, params=self.node.approach_params)
-            if best.ok:
-                break
-        self.over_unknown = allow_unknown and best.ok
+        grid, resolution, origin, frame = self._grid()
+        t = self.world.table
+        choice = approach_core.choose_on_map(
+            self.node.grasp_planner, grid, resolution, origin, frame, target_xy, purpose, self.robot_pose_world(),
+            margin_m=self.p.footprint_margin_m, surface_z=t.top if purpose == 'place' else 0.0,
+            exclude=self.failed_approaches, params=self.node.approach_params, dock_checks=self.p.dock_checks,
+            robot=self.node.robot, keep_out=[(t.x, t.y, t.yaw, t.size[0], t.size[1])] if self.p.world_priors else (),
+            keep_out_margin_m=self.p.table_margin_m, straight_in=purpose == 'place')
+        best = choice.approach
+        self.over_unknown = choice.over_unknown
         self.last_choice = (tuple(target_xy), purpose)
         self.node.show(target=target_xy, pose=best.pose)
         if not best.ok:
@@ -198,8 +259,17 @@ class RosPorts:
         target.header.frame_id = self.p.world_frame
         target.pose.position.x, target.pose.position.y = x, y
         nav_common.set_yaw(target.pose.orientation, yaw)
-        state, result = self._wait(self.node.navigate, NavigateGoal(target=target, docking=docking, tolerance=0.0),
-                                   timeout_s, 'navigate')
+        deadline = rospy.get_time() + timeout_s
+        while True:
+            state, result = self._wait(self.node.navigate, NavigateGoal(target=target, docking=docking,
+                                                                        tolerance=0.0),
+                                       deadline - rospy.get_time(), 'navigate')
+            # the planner has not received its first map (yet): ask again until the deadline
+            if result is None or not getattr(result, 'reason', '').startswith('no_map') or \
+                    rospy.get_time() + 0.5 > deadline:
+                break
+            self._check()
+            rospy.sleep(0.5)
         if state is None:
             return Result(False, result)
         if state == GoalStatus.SUCCEEDED and result is not None and result.success:
@@ -209,11 +279,8 @@ class RosPorts:
     def _viewpoints(self, target_xy):
         """Points view_distances_m from the target on known free cells off the inflated obstacles (else on unknown
         ones), nearest the robot first, each facing the target."""
-        msg = self.node.map_msg
-        grid = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
-        costmap = Costmap(grid, msg.info.resolution, (msg.info.origin.position.x, msg.info.origin.position.y),
-                          CostmapParams(allow_unknown=True))
-        frame = nav_common.planar_transform(self.node.tf, self.p.global_frame, self.p.world_frame, 1.0)
+        grid, resolution, origin, frame = self._grid()
+        costmap = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=True))
         robot = self.robot_pose_world()
         found = []
         for radius in self.p.view_distances_m:
@@ -233,7 +300,8 @@ class RosPorts:
     def drive_to(self, pose, timeout_s):
         deadline = rospy.get_time() + timeout_s
         refined = None
-        if self.over_unknown:
+        view = self.p.view_before_place or self.last_choice[1] != 'place'   # the table is known from the world
+        if self.over_unknown and view:
             # the approach lies over cells the map does not know yet: look at the target from nearby, choose again
             target_xy, purpose = self.last_choice
             for view in self._viewpoints(target_xy)[:self.p.view_attempts]:
@@ -331,6 +399,7 @@ class RosPorts:
             result, _ = self._arm(ArmGoal.LOOK, (point[0], point[1], 0.0), left)
             if result is None or not result.success:
                 continue
+            self.looked.append(tuple(point))
             try:
                 answer = self.node.locate(timeout=2.0)
             except rospy.ServiceException as err:
@@ -343,6 +412,43 @@ class RosPorts:
                     self.node.last_block = found
                     return Result(True, '', found)
         return Result(False, f'{NO_BLOB}: not seen around ({centre[0]:.2f}, {centre[1]:.2f})')
+
+    def search_centres(self):
+        """Centres ~search_cover_m apart over the block region, nearest the robot first, minus those already
+        looked at (within half a LOOK grid step)."""
+        r, step = self.world.block_region, self.p.search_cover_m
+        xs = np.arange(r.x[0] + step / 2, r.x[1], step)
+        ys = np.arange(r.y[0] + step / 2, r.y[1], step)
+        robot = self.robot_pose_world()
+        centres = [(float(x), float(y)) for x in xs for y in ys
+                   if not any(math.hypot(x - a, y - b) < self.p.search_step_m / 2 for a, b in self.looked)]
+        return sorted(centres, key=lambda c: math.hypot(c[0] - robot[0], c[1] - robot[1]))
+
+    def search_block(self, timeout_s):
+        """Approach each search centre in turn (as for a pick) and LOOK around it; the first block seen."""
+        deadline = rospy.get_time() + timeout_s
+        centres = self.search_centres()
+        rospy.loginfo(f'task_node: searching the block region from {len(centres)} more base poses')
+        for centre in centres:
+            self._check()
+            if deadline - rospy.get_time() < 10.0:
+                break
+            choice = self.choose_approach(centre, 'pick')
+            if not choice.ok:
+                continue
+            drive = self.drive_to(choice.value, deadline - rospy.get_time())
+            if not drive.ok:
+                if drive.reason.startswith('navigate: timeout'):
+                    break
+                continue
+            pose = drive.value or choice.value
+            if not self.turn_to(pose[2], min(30.0, deadline - rospy.get_time())).ok:
+                continue
+            found = self.locate_block(deadline - rospy.get_time(), around=centre)
+            if found.ok:
+                return found
+        return Result(False, f'{NO_BLOB}: the block was not seen anywhere in the block region '
+                             f'({len(self.looked)} looks)')
 
     def place(self, target_xy, timeout_s):
         result, why = self._arm(ArmGoal.PLACE, (target_xy[0], target_xy[1], self.world.table.top), timeout_s)
@@ -375,7 +481,19 @@ class TaskNode:
         self.locate = rospy.ServiceProxy('blob/locate', LocateBlob)
         self.server = actionlib.SimpleActionServer('deliver', DeliverAction, self._execute, auto_start=False)
         self._target = self._pose = None
+        self.collisions, self.start_pose = None, None     # evaluation only (the result file)
+        if self.params.result_file or self.params.auto_start:
+            rospy.Subscriber('sim/collisions', UInt32, self._on_collisions, queue_size=5)
+            rospy.Subscriber('sim/start_pose', PoseStamped, self._on_start_pose, queue_size=2)
         self.publish_state('Idle')
+
+    def _on_collisions(self, msg):
+        self.collisions = int(msg.data)
+
+    def _on_start_pose(self, msg):
+        q = msg.pose.orientation
+        self.start_pose = (msg.pose.position.x, msg.pose.position.y,
+                           math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
 
     def _on_map(self, msg):
         self.map_msg = msg
@@ -425,11 +543,16 @@ class TaskNode:
             markers.markers.append(a)
         self.marker_pub.publish(markers)
 
-    def run_delivery(self, world_path=''):
-        """One mission; returns DeliverResult."""
+    def run_delivery(self, world_path='', block_xy=None):
+        """One mission; returns DeliverResult.
+
+        Nothing of an earlier mission is reused: new ports (failed approaches, viewpoint state), a new state
+        machine context (blackboard, durations), no remembered block position or markers, a map stamped after
+        this goal started (Initialise), the arm back in its transit configuration with the suction off."""
         world = load_world(resolve_world_path(world_path or self.params.world))
-        ports = RosPorts(self, world)
         start = rospy.get_time()
+        self.last_block, self._target, self._pose = None, None, None
+        ports = RosPorts(self, world, start, block_xy)
 
         def on_transition(state, reason, elapsed):
             label = state if state != 'Failed' else f'Failed: {reason}'
@@ -444,12 +567,78 @@ class TaskNode:
         return DeliverResult(success=run.success, reason=run.reason, state_names=names,
                              state_durations=[run.durations[n] for n in names], elapsed=rospy.get_time() - start)
 
-    def _execute(self, goal):
+    def deliver(self, world_path='', block_xy=None):
+        """run_delivery, then (with ~result_file) the ground-truth verdict and the JSON record; (result, verdict)."""
+        record = self.params.result_file or self.params.auto_start
+        wall_start = time.monotonic()
+        before = self.evaluation_snapshot() if record else None
         try:
-            result = self.run_delivery(goal.world)
+            result = self.run_delivery(world_path, block_xy)
         except Exception as err:  # bad world file etc.: the goal fails, the node keeps serving
             rospy.logerr(f'task_node: delivery failed to start: {err}')
             result = DeliverResult(success=False, reason=f'Initialise: {err}')
+        wall_s = time.monotonic() - wall_start
+        verdict = None
+        if record:
+            try:
+                verdict = self.judge(world_path)
+            except (rospy.ROSException, rospy.ServiceException, ValueError) as err:
+                rospy.logerr(f'task_node: no ground-truth verdict: {err}')
+        if self.params.result_file:
+            self.write_result_file(result, verdict, wall_s, before, world_path)
+        return result, verdict
+
+    def evaluation_snapshot(self):
+        """Ground truth at the start of a delivery (evaluation only): collision count, start and block poses."""
+        from alandr.srv import GetBlockPose
+        block = None
+        try:
+            rospy.wait_for_service('sim/get_block_pose', 5.0)
+            b = rospy.ServiceProxy('sim/get_block_pose', GetBlockPose)()
+            block = (b.x, b.y, math.atan2(2.0 * (b.qw * b.qz + b.qx * b.qy), 1.0 - 2.0 * (b.qy ** 2 + b.qz ** 2)))
+        except (rospy.ROSException, rospy.ServiceException) as err:
+            rospy.logwarn(f'task_node: sim/get_block_pose: {err}')
+        return {'collisions': self.collisions, 'start_pose': self.start_pose, 'block': block}
+
+    def write_result_file(self, result, verdict, wall_s, before, world_path=''):
+        """The JSON record of one delivery at ~result_file (keys documented in doc/task.md), written atomically."""
+        def pose(p):
+            return None if p is None else {'x': p[0], 'y': p[1], 'yaw': p[2]}
+        collisions = self.collisions
+        if collisions is not None and before['collisions'] is not None and collisions >= before['collisions']:
+            collisions -= before['collisions']      # counted since the sim's start or last reset
+        record = {
+            'success': bool(result.success),
+            'reason': result.reason,
+            'elapsed': result.elapsed,
+            'wall_s': wall_s,
+            'state_durations': dict(zip(result.state_names, result.state_durations)),
+            'verdict': None if verdict is None else {
+                'success': verdict.success, 'reason': verdict.reason, 'distance_m': verdict.distance_m,
+                'on_table': verdict.on_table, 'at_rest': verdict.at_rest},
+            'collisions': collisions,
+            'start_pose': pose(before['start_pose']),
+            'block_start_pose': pose(before['block']),
+            'world': str(resolve_world_path(world_path or self.params.world)),
+        }
+        path = os.path.abspath(os.path.expanduser(self.params.result_file))
+        try:
+            text = json.dumps(record, indent=2) + '\n'
+        except (TypeError, ValueError) as err:      # a value JSON cannot hold: say so, keep serving
+            rospy.logerr(f'task_node: cannot encode the result for ~result_file {path}: {err}')
+            return
+        tmp = f'{path}.tmp{os.getpid()}'
+        try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            with open(tmp, 'w') as f:
+                f.write(text)
+            os.replace(tmp, path)
+            rospy.loginfo(f'task_node: result written to {path}')
+        except OSError as err:
+            rospy.logerr(f'task_node: cannot write ~result_file {path}: {err}')
+
+    def _execute(self, goal):
+        result, _ = self.deliver(goal.world, (goal.block_x, goal.block_y) if goal.has_block_xy else None)
         if self.server.is_preempt_requested():
             self.server.set_preempted(result, result.reason)
         elif result.success:
@@ -491,9 +680,11 @@ def main():
         rospy.loginfo('task_node: deliver action server ready')
         rospy.spin()
         return
-    result = node.run_delivery()
+    result, verdict = node.deliver()
     print(format_result(result), flush=True)
-    verdict = node.judge()
+    if verdict is None:
+        rospy.signal_shutdown('delivery finished')
+        sys.exit(1)
     print(f'deliver: ground truth: {"SUCCESS" if verdict.success else "FAILURE " + verdict.reason} '
           f'(block {verdict.distance_m:.3f} m from the drop-off point)', flush=True)
     rospy.signal_shutdown('delivery finished')
@@ -501,13 +692,15 @@ def main():
 
 
 def client_main(argv=None):
-    """deliver [WORLD] [--timeout S]: send a deliver goal, print the feedback as it changes and the result.
+    """deliver [WORLD] [--timeout S] [--block X Y]: send a deliver goal, print the feedback and the result.
     Exit status 0 success, 1 failure or timeout, 3 no task_node."""
     import argparse
     argv = rospy.myargv(sys.argv if argv is None else argv)[1:]
     parser = argparse.ArgumentParser(prog='deliver', description=client_main.__doc__.splitlines()[0])
     parser.add_argument('world', nargs='?', default='', help="world file (default: task_node's ~world)")
     parser.add_argument('--timeout', type=float, default=1200.0, help='s (ROS time) to wait for the result')
+    parser.add_argument('--block', type=float, nargs=2, metavar=('X', 'Y'),
+                        help="where the block is expected (world, m; default: the block region's centre)")
     args = parser.parse_args(argv)
     rospy.init_node('deliver', anonymous=True)
     client = actionlib.SimpleActionClient('deliver', DeliverAction)
@@ -522,7 +715,10 @@ def client_main(argv=None):
             last[0] = fb.state
             print(f'deliver: [{fb.elapsed:7.1f} s] {fb.state}', flush=True)
 
-    client.send_goal(DeliverGoalMsg(world=args.world), feedback_cb=feedback)
+    goal = DeliverGoalMsg(world=args.world)
+    if args.block:
+        goal.has_block_xy, (goal.block_x, goal.block_y) = True, args.block
+    client.send_goal(goal, feedback_cb=feedback)
     if not client.wait_for_result(rospy.Duration(args.timeout)):
         client.cancel_goal()
         print(f'deliver: no result within {args.timeout:.0f} s; goal cancelled')

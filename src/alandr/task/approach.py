@@ -111,3 +111,129 @@ def choose_approach(planner, target_xy, purpose, robot_xy=None, is_free: Callabl
     what = 'no reachable base pose' if not reach_ok else f'all {reach_ok} reachable base poses are blocked'
     return Approach(False, None, f'unreachable: {what} for {purpose} at ({target_xy[0]:.2f}, {target_xy[1]:.2f})',
                     reach_ok)
+
+
+@dataclasses.dataclass
+class MapChoice:
+    approach: Approach
+    over_unknown: bool = False          # the chosen footprint lies (partly) on unknown cells
+    dock_failures: int = 0              # candidates refused because no docking plan reaches them
+
+
+def _corners(cx, cy, yaw, x0, y0, x1, y1):
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(cx + c * x - s * y, cy + s * x + c * y) for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+
+
+def rectangles_overlap(a, b) -> bool:
+    """Do two convex quadrilaterals (4 corners each, in order) overlap? Separating-axis test on their edge normals.
+
+    >>> square = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    >>> rectangles_overlap(square, [(0.9, 0.9), (2, 0.9), (2, 2), (0.9, 2)]), rectangles_overlap(
+    ...     square, [(1.1, 0), (2, 0), (2, 1), (1.1, 1)])
+    (True, False)
+    """
+    for poly in (a, b):
+        for i in range(4):
+            (x0, y0), (x1, y1) = poly[i], poly[(i + 1) % 4]
+            nx, ny = y0 - y1, x1 - x0
+            pa = [nx * x + ny * y for x, y in a]
+            pb = [nx * x + ny * y for x, y in b]
+            if max(pa) < min(pb) or max(pb) < min(pa):
+                return False
+    return True
+
+
+def keep_out_violated(pose, rectangles, keep_out, margin_m) -> bool:
+    """Does any robot rectangle (base_link, grown by margin_m) at pose (world) overlap a keep-out box (world)?
+
+    keep_out: boxes (x, y, yaw, size_x, size_y) such as the table; exact geometry, no grid quantisation.
+    """
+    for x0, y0, x1, y1 in rectangles:
+        mine = _corners(pose[0], pose[1], pose[2], x0 - margin_m, y0 - margin_m, x1 + margin_m, y1 + margin_m)
+        for bx, by, byaw, sx, sy in keep_out:
+            if rectangles_overlap(mine, _corners(bx, by, byaw, -sx / 2, -sy / 2, sx / 2, sy / 2)):
+                return True
+    return False
+
+
+def choose_on_map(planner, grid, resolution, origin, T_map_world, target_xy, purpose, robot_world, margin_m=0.03,
+                  surface_z=0.0, exclude: Sequence[Pose] = (), params=None, dock_checks=12, robot=None,
+                  docking_params=None, keep_out=(), keep_out_margin_m=0.08, straight_in=False) -> MapChoice:
+    """choose_approach on an occupancy grid (map frame; poses and points in world, T_map_world = world in map).
+
+    A candidate must have its footprint and arm envelope (grown by margin_m) on free cells - known free ones first,
+    and only when no candidate passes, free or unknown ones - keep keep_out_margin_m from every keep_out box (world
+    (x, y, yaw, size_x, size_y), exact), and have a docking plan (alandr.planning.docking, the planner's algorithm,
+    through unknown cells as the planner plans) from robot_world; at most dock_checks docking checks per pass. A
+    docking failure caused by the robot's own cell (start_in_obstacle, ...) does not count against the candidate.
+    straight_in: the docking stretch must run along the pose's own heading (no turn in place at the end), the
+    report's sideways approach; the planner tries that heading first.
+    """
+    from alandr.planning import astar
+    from alandr.planning.costmap import Costmap, CostmapParams
+    from alandr.planning.docking import DockingParams, footprint_collides, plan_docking, robot_rectangles
+
+    def to_map(pose):
+        tx, ty, tyaw = T_map_world
+        c, s = math.cos(tyaw), math.sin(tyaw)
+        return tx + c * pose[0] - s * pose[1], ty + s * pose[0] + c * pose[1], tyaw + pose[2]
+
+    rects = robot_rectangles(robot if robot is not None else planner.robot)
+    docking_map = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=True))
+    start = to_map(robot_world)[:2]
+    failures = 0
+    for allow_unknown in (False, True):
+        costmap = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=allow_unknown))
+        left = [dock_checks]
+
+        def usable(pose):
+            nonlocal failures
+            mx, my, myaw = to_map(pose)
+            if keep_out and keep_out_violated(pose, rects, keep_out, keep_out_margin_m):
+                return False
+            if footprint_collides(costmap, (mx, my, myaw), rects, margin=margin_m) or left[0] <= 0:
+                return False
+            left[0] -= 1
+            try:
+                plan_docking(docking_map, start, (mx, my), final_yaw=myaw,
+                             approach_heading=myaw if straight_in else None,
+                             params=docking_params or DockingParams(), robot=robot or planner.robot)
+            except astar.PlanningError as err:
+                if err.reason in ('start_in_obstacle', 'start_outside_map', 'no_map'):
+                    return True         # says nothing about this pose: the planner will escape or refuse
+                failures += 1
+                return False
+            return True
+
+        best = choose_approach(planner, target_xy, purpose, robot_xy=robot_world[:2], is_free=usable,
+                               surface_z=surface_z, exclude=exclude, params=params)
+        if best.ok:
+            return MapChoice(best, allow_unknown, failures)
+    if failures:
+        best.reason += f' ({failures} had no docking plan)'
+    return MapChoice(best, False, failures)
+
+
+def place_target(dropoff_xy, table, shift_m, inset_m):
+    """The point to put the block on: the drop-off point moved shift_m towards the table's nearest edge, but kept
+    inset_m inside it. The base can then stand that much farther from the table (the drop-off tolerance pays for it).
+
+    table: anything with x, y, yaw, size (the world's table box).
+    >>> from alandr.sim.world import load_world
+    >>> t = load_world('worlds/scene1.yaml').table                  # north edge at y = -1.7
+    >>> [round(v, 3) for v in place_target((2.8, -1.85), t, 0.06, 0.06)], place_target((2.8, -1.75), t, 0.06, 0.06)
+    ([2.8, -1.79], (2.8, -1.75))
+    """
+    if shift_m < 0 or inset_m < 0:
+        raise ValueError(f'place_target: shift_m and inset_m must be >= 0, got {shift_m}, {inset_m}')
+    c, s = math.cos(table.yaw), math.sin(table.yaw)
+    dx, dy = dropoff_xy[0] - table.x, dropoff_xy[1] - table.y
+    lx, ly = c * dx + s * dy, -s * dx + c * dy                     # in the table's frame
+    hx, hy = table.size[0] / 2, table.size[1] / 2
+    # the nearest edge: +-x or +-y, by the distance from the point to it
+    gaps = {(1, 0): hx - lx, (-1, 0): hx + lx, (0, 1): hy - ly, (0, -1): hy + ly}
+    (ex, ey), gap = min(gaps.items(), key=lambda item: item[1])
+    move = max(0.0, min(shift_m, gap - inset_m))
+    lx, ly = lx + ex * move, ly + ey * move
+    return (round(table.x + c * lx - s * ly, 9), round(table.y + s * lx + c * ly, 9))

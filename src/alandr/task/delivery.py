@@ -1,13 +1,16 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """The delivery mission: Initialise -> TravelToBlock -> ReorientAtBlock -> Grasp -> TravelToDropoff
--> ReorientAtDropoff -> Release -> Done, or Failed(reason).
+-> ReorientAtDropoff -> Release -> Done, or Failed(reason). Grasp -> SearchBlock -> TravelToBlock when the camera
+saw no block around the expected point; LocateBlock when the block was dropped.
 
 The states hold the decisions (what to retry, when to move the base, when to give up); the mechanics come from an
 injected `ports` object (the task node wraps actionlib clients and tf; tests pass fakes). Every port call receives
 the time left in its state, so nothing waits longer than its state's timeout. Port methods return a `Result`.
 
 Ports used (all times in seconds, points and poses in the `world` frame as (x, y) / (x, y, yaw)):
-  wait_ready(timeout_s) -> Result                      clock, tf and a map are available
+  wait_ready(timeout_s) -> Result                      clock, tf and a map made after the goal started
+  reset_arm(timeout_s) -> Result                       arm in its transit configuration, suction off (nothing
+                                                       of the previous mission carries over)
   map_coverage() -> float                              known fraction of the map around the block region
   mapping_pass(timeout_s) -> Result                    drive a short mapping route
   block_search_point() -> (x, y)                       the block region's centre
@@ -21,6 +24,8 @@ Ports used (all times in seconds, points and poses in the `world` frame as (x, y
                                                        'suction not confirmed', 'timeout'
   holding() -> bool                                    the suction sensor
   locate_block(timeout_s) -> Result                    value = block (x, y), looking around with the camera
+  search_block(timeout_s) -> Result                    value = block (x, y), looking over the whole block region
+                                                       from other base poses; reason 'no blob' if not seen
   place(target_xy, timeout_s) -> Result
 """
 import dataclasses
@@ -55,6 +60,7 @@ class DeliveryParams:
     travel_attempts: int = 4            # visits of a travel state: the first try plus replans / base moves
     grasp_attempts: int = 3             # pick tries per visit of Grasp (look again, retry suction)
     grasp_visits: int = 3               # Grasp may be re-entered after moving the base or a dropped block
+    search_timeout_s: float = 400.0     # SearchBlock: looking over the block region from other base poses
 
 
 class Initialise(State):
@@ -66,6 +72,7 @@ class Initialise(State):
 
     def execute(self, ctx):
         _require(self.ports.wait_ready(ctx.remaining()), 'not ready')
+        _require(self.ports.reset_arm(ctx.remaining()), 'arm reset failed')
         if self.ports.map_coverage() < self.params.min_map_coverage:
             _require(self.ports.mapping_pass(ctx.remaining()), 'mapping pass failed')
         return 'ready'
@@ -118,7 +125,7 @@ class Reorient(State):
 class Grasp(State):
     """Rough camera pose, locate, pick, transit: retried when the camera sees no blob or suction fails."""
 
-    outcomes = ('grasped', 'move_base')
+    outcomes = ('grasped', 'move_base', 'search')
 
     def __init__(self, ports, params):
         super().__init__('Grasp', params.grasp_timeout_s, params.grasp_visits)
@@ -139,6 +146,9 @@ class Grasp(State):
                 return 'move_base'      # the block was seen but is out of reach from here: move the base
             if not (pick.reason.startswith(NO_BLOB) or pick.reason.startswith(SUCTION)):
                 break
+        if reasons and all(r.startswith(NO_BLOB) for r in reasons) and not ctx.blackboard.get('searched'):
+            ctx.reason = reasons[-1]
+            return 'search'             # the block is not near the expected point: look over the region
         raise StateFailure('; '.join(reasons) or 'pick failed')
 
 
@@ -174,6 +184,22 @@ class LocateBlock(State):
         return 'found'
 
 
+class SearchBlock(State):
+    """The camera saw no block around the expected point: look over the whole block region (once a mission)."""
+
+    outcomes = ('found',)
+
+    def __init__(self, ports, params):
+        super().__init__('SearchBlock', params.search_timeout_s)
+        self.ports = ports
+
+    def execute(self, ctx):
+        ctx.blackboard['searched'] = True
+        found = _require(self.ports.search_block(ctx.remaining()), NO_BLOB)
+        ctx.blackboard['block_xy'] = found.value
+        return 'found'
+
+
 class Release(State):
     outcomes = ('released',)
 
@@ -202,6 +228,7 @@ def build_delivery(ports, params=None, on_transition=None):
               TravelToDropoff(ports, params),
               Reorient('ReorientAtDropoff', ports, params, 'place'),
               LocateBlock(ports, params),
+              SearchBlock(ports, params),
               Release(ports, params)]
     transitions = {
         ('Initialise', 'ready'): 'TravelToBlock',
@@ -210,6 +237,8 @@ def build_delivery(ports, params=None, on_transition=None):
         ('ReorientAtBlock', 'done'): 'Grasp',
         ('Grasp', 'grasped'): 'TravelToDropoff',
         ('Grasp', 'move_base'): 'TravelToBlock',
+        ('Grasp', 'search'): 'SearchBlock',
+        ('SearchBlock', 'found'): 'TravelToBlock',
         ('TravelToDropoff', 'arrived'): 'ReorientAtDropoff',
         ('TravelToDropoff', 'replan'): 'TravelToDropoff',
         ('TravelToDropoff', 'dropped'): 'LocateBlock',

@@ -15,6 +15,8 @@ class Verdict:
     success: bool
     reason: str
     distance_m: float      # horizontal distance from the block's centre to the drop-off point
+    on_table: bool = False  # the block lies on the table top (over it, its bottom within HEIGHT_TOLERANCE)
+    at_rest: bool = False   # slower than REST_SPEED
 
 
 def judge_delivery(world, block_xyz, block_speed):
@@ -24,6 +26,9 @@ def judge_delivery(world, block_xyz, block_speed):
     >>> w = load_world('worlds/scene1.yaml')
     >>> judge_delivery(w, (2.8, -1.85, 0.375), 0.0).success
     True
+    >>> v = judge_delivery(w, (2.8, -1.6, 0.025), 0.0)              # on the floor beside the table
+    >>> v.success, v.on_table, v.at_rest, round(v.distance_m, 2)
+    (False, False, True, 0.25)
     """
     x, y, z = block_xyz
     distance = math.hypot(x - world.dropoff.x, y - world.dropoff.y)
@@ -34,11 +39,13 @@ def judge_delivery(world, block_xyz, block_speed):
     local_y = -s * (x - table.x) + c * (y - table.y)
     on_top = abs(local_x) <= table.size[0] / 2 and abs(local_y) <= table.size[1] / 2
     bottom = z - world.block.size / 2
-    if not on_top or abs(bottom - table.top) > HEIGHT_TOLERANCE:
-        return Verdict(False, f'block not on the table top (at {x:.3f}, {y:.3f}, {z:.3f})', distance)
-    if block_speed > REST_SPEED:
-        return Verdict(False, f'block not at rest ({block_speed:.3f} m/s)', distance)
+    on_table = bool(on_top and abs(bottom - table.top) <= HEIGHT_TOLERANCE)
+    at_rest = bool(block_speed <= REST_SPEED)
+    if not on_table:
+        return Verdict(False, f'block not on the table top (at {x:.3f}, {y:.3f}, {z:.3f})', distance, on_table, at_rest)
+    if not at_rest:
+        return Verdict(False, f'block not at rest ({block_speed:.3f} m/s)', distance, on_table, at_rest)
     if distance > world.dropoff.tolerance:
         return Verdict(False, f'block {distance:.3f} m from the drop-off point (tolerance '
-                              f'{world.dropoff.tolerance:.3f} m)', distance)
-    return Verdict(True, '', distance)
+                              f'{world.dropoff.tolerance:.3f} m)', distance, on_table, at_rest)
+    return Verdict(True, '', distance, on_table, at_rest)
