@@ -6,7 +6,7 @@ CATKIN_ARGS := -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENA
 JOBS ?= 2
 SIM_SECONDS ?= 30
 
-.PHONY: all deps build test lint sim bench clean
+.PHONY: all deps build test lint sim deliver clean
 
 all: build
 
@@ -28,6 +28,15 @@ lint:
 sim: deps build
 	source $(WS)/devel/setup.bash && tools/with_free_master.sh \
 	  roslaunch alandr sim.launch duration:=$(SIM_SECONDS) rate:=0
+
+# One whole delivery in scene1 (rate 3, recorded), then output/deliver/: summary.json, PNGs, rviz.png.
+# The report is made even when the delivery fails; the exit status is 0 only when the block was delivered.
+deliver: deps build
+	rm -rf output/deliver && mkdir -p output/deliver
+	source $(WS)/devel/setup.bash && \
+	  tools/with_free_master.sh roslaunch alandr deliver.launch rate:=3 record:=true \
+	    bag:=$(CURDIR)/output/deliver/deliver.bag result_file:=$(CURDIR)/output/deliver/result.json; \
+	  rosrun alandr deliver_report --dir $(CURDIR)/output/deliver
 
 clean:
 	rm -rf $(WS) output

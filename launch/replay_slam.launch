@@ -1,0 +1,47 @@
+<?xml version="1.0"?>
+<!-- Replay a bag into slam_node alone and save the map it builds, then exit.
+     roslaunch alandr replay_slam.launch bag:=FILE [out_dir:=DIR] [rate:=3] [ground_truth:=false]
+                                         [start_x:=X start_y:=Y start_yaw:=YAW]
+     rosbag play (clock from the bag) plays only /scan, /tf and /tf_static (and /ground_truth with ground_truth:=true);
+     bag_replay passes the bag's tf on without the transforms touching map (the recorded SLAM's map -> odom and
+     world -> map: the replayed slam_node makes its own) and each scan after the tf of its time, and, once the bag has been played, writes
+     DIR/map.yaml + map.pgm (map_saver format) and DIR/map.png. The bag's /map is never played. slam_node runs
+     with slam.launch's parameters; its start pose is start_x/y/yaw when given, else the bag's /sim/start_pose,
+     else slam.launch's default. out_dir "" = FILE without .bag plus "_replay". -->
+<launch>
+  <arg name="bag"/>
+  <arg name="out_dir" default=""/>
+  <arg name="rate" default="3.0"/>
+  <arg name="ground_truth" default="false"/>
+  <arg name="start_x" default=""/>
+  <arg name="start_y" default=""/>
+  <arg name="start_yaw" default=""/>
+  <arg name="map_name" default="map"/>
+  <!-- nodes run in ROS_HOME: a relative bag or out_dir is taken relative to the shell's working directory -->
+  <arg name="bag_path" value="$(eval bag if bag.startswith('/') else env('PWD') + '/' + bag)"/>
+  <arg name="dir_given" value="$(eval out_dir if out_dir else (bag_path[:-4] if bag_path.endswith('.bag') else bag_path) + '_replay')"/>
+  <arg name="dir" value="$(eval dir_given if dir_given.startswith('/') else env('PWD') + '/' + dir_given)"/>
+
+  <arg name="gt_topic" value="$(eval '/ground_truth' if ground_truth else '')"/>
+
+  <param name="use_sim_time" value="true"/>
+
+  <include file="$(find alandr)/launch/slam.launch"/>
+  <!-- scans come in bursts when the tf relay lags: a longer MessageFilter queue than slam.launch's 5 drops none -->
+  <param name="slam_node/scan_subscriber_queue_size" value="100"/>
+  <param name="slam_node/initial_pose" type="yaml"
+         command="$(find alandr)/scripts/bag_start_pose $(arg bag_path) --x=$(arg start_x) --y=$(arg start_y) --yaw=$(arg start_yaw)"/>
+
+  <node name="bag_replay" pkg="alandr" type="bag_replay" output="screen" required="true">
+    <param name="out_dir" value="$(arg dir)"/>
+    <param name="map_name" value="$(arg map_name)"/>
+    <param name="ground_truth" value="$(arg ground_truth)"/>
+  </node>
+
+  <node name="replay_player" pkg="rosbag" type="play" output="log"
+        args="--clock --quiet --wait-for-subscribers -r $(arg rate) $(arg bag_path) --topics /scan /tf /tf_static $(arg gt_topic)">
+    <remap from="/tf" to="/bag/tf"/>
+    <remap from="/tf_static" to="/bag/tf_static"/>
+    <remap from="/scan" to="/bag/scan"/>
+  </node>
+</launch>

@@ -1,0 +1,227 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""bag_replay: the helper of launch/replay_slam.launch. Passes a bag's tf and scans on, without the transforms the
+replayed SLAM makes itself, and saves the map SLAM built when the bag has been played.
+
+Subscribes: ~tf_in (bag/tf), ~tf_static_in (bag/tf_static) (tf2_msgs/TFMessage), ~scan_in (bag/scan,
+  sensor_msgs/LaserScan), as rosbag play remaps them; slam_out_pose (geometry_msgs/PoseStamped), to know when SLAM
+  has caught up; /clock (the player's).
+Publishes: /tf (every transform except those whose parent or child is ~map_frame: the recorded SLAM's map -> odom and
+  world -> map), /tf_static (latched; every static transform seen so far except those, in one message), scan (each
+  scan once tf has been passed on up to its stamp and SLAM subscribes, so that SLAM never sees a scan before the
+  odometry of its time: slam_node would fall back to mapping without odometry), /clock after the player has ended
+  (continuing at real time from the bag's last time, so that SLAM's tf waits and timers expire).
+  With ~ground_truth: subscribes ground_truth (nav_msgs/Odometry, world; evaluation only), compared with
+  slam_out_pose.
+Service used: dynamic_map (nav_msgs/GetMap) once the player node ~player_node has come and gone.
+Writes: ~out_dir/~map_name.pgm + .yaml (map_saver format) and ~out_dir/~map_name.png (and, with ~ground_truth,
+  ~out_dir/~map_name_errors.json: the replayed SLAM pose against ground truth, alandr.figures.geometry
+  .localisation_errors, world = map); then shuts down (the launch marks the node required, so the launch ends);
+  exit status 1 when no map could be saved.
+Parameters: ~out_dir (required), ~map_name (map), ~map_frame (map), ~ground_truth (false), ~player_node
+  (/replay_player), ~player_timeout_s (60 s wall: the player must show up within it), ~catch_up_timeout_s (10 s
+  wall: after the player is gone, wait this long at most for slam_out_pose to reach the last scan's stamp),
+  ~map_timeout_s (10 s wall), ~max_held_scans (200: a scan is passed on anyway when this many wait for tf),
+  ~base_frame (base_link: a scan waits for a transform to it stamped at or after the scan).
+"""
+import collections
+import json
+import math
+import os
+import sys
+import threading
+import time
+
+import numpy as np
+import rosgraph
+import rospy
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from nav_msgs.srv import GetMap
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+from tf2_msgs.msg import TFMessage
+
+from alandr.figures.draw import draw_map
+from alandr.figures.geometry import localisation_errors
+from alandr.figures.grid import OccupancyMap, save_map_server
+
+
+def _pose_row(stamp, pose):
+    q = pose.orientation
+    return (stamp.to_sec(), pose.position.x, pose.position.y,
+            math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+
+
+class Relay:
+    """Passes the bag's tf on without the transforms touching map_frame, and each scan after the tf of its time."""
+
+    def __init__(self, map_frame, base_frame, max_held):
+        self.map_frame = map_frame
+        self.base_frame = base_frame
+        self.children = set()
+        self.max_held = max_held
+        self.static = {}
+        self.dropped = set()
+        self.lock = threading.Lock()
+        self.held = collections.deque()
+        self.tf_stamp = None
+        self.last_scan = None
+        self.flush_all = False
+        self.tf_pub = rospy.Publisher('/tf', TFMessage, queue_size=100)
+        self.static_pub = rospy.Publisher('/tf_static', TFMessage, queue_size=10, latch=True)
+        self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=50)
+
+    def subscribe(self):
+        """Subscribe to the player's topics (rosbag play --wait-for-subscribers then starts)."""
+        rospy.Subscriber(rospy.get_param('~tf_in', 'bag/tf'), TFMessage, self.on_tf, queue_size=500)
+        rospy.Subscriber(rospy.get_param('~tf_static_in', 'bag/tf_static'), TFMessage, self.on_static, queue_size=10)
+        rospy.Subscriber(rospy.get_param('~scan_in', 'bag/scan'), LaserScan, self.on_scan, queue_size=100)
+
+    def keep(self, t):
+        frames = (t.header.frame_id.lstrip('/'), t.child_frame_id.lstrip('/'))
+        if self.map_frame in frames:
+            if frames not in self.dropped:
+                self.dropped.add(frames)
+                rospy.loginfo('bag_replay: not replaying the bag\'s %s -> %s (the replayed SLAM publishes it)',
+                              *frames)
+            return False
+        return True
+
+    def on_tf(self, msg):
+        kept = [t for t in msg.transforms if self.keep(t)]
+        if kept:
+            self.tf_pub.publish(TFMessage(transforms=kept))
+            with self.lock:
+                for t in kept:
+                    self.children.add(t.child_frame_id.lstrip('/'))
+                    if t.child_frame_id.lstrip('/') == self.base_frame and (self.tf_stamp is None
+                                                                            or t.header.stamp > self.tf_stamp):
+                        self.tf_stamp = t.header.stamp
+            self.flush()
+
+    def on_static(self, msg):
+        for t in msg.transforms:
+            if self.keep(t):
+                self.static[t.child_frame_id] = t
+        self.static_pub.publish(TFMessage(transforms=list(self.static.values())))
+        with self.lock:
+            self.children.update(c.lstrip('/') for c in self.static)
+        self.flush()
+
+    def on_scan(self, msg):
+        with self.lock:
+            self.held.append(msg)
+        self.flush()
+
+    def ready(self, scan):
+        """tf has been passed on for the scan's frame and for base_link (odometry) up to the scan's stamp."""
+        return (scan.header.frame_id.lstrip('/') in self.children and self.tf_stamp is not None
+                and scan.header.stamp <= self.tf_stamp)
+
+    def flush(self):
+        """Pass on the held scans that are ready (all of them once the bag has ended, or when too many wait)."""
+        out = []
+        with self.lock:
+            if self.scan_pub.get_num_connections() == 0 and not self.flush_all:
+                return
+            while self.held and (self.flush_all or len(self.held) > self.max_held or self.ready(self.held[0])):
+                out.append(self.held.popleft())
+        for msg in out:
+            self.scan_pub.publish(msg)
+            self.last_scan = msg.header.stamp
+
+
+def node_alive(master, name):
+    try:
+        master.lookupNode(name)
+        return True
+    except (rosgraph.MasterError, rosgraph.MasterException):
+        return False
+
+
+def keep_clock(last_clock, stop):
+    """Publish /clock from the last time at real-time rate until stop is set (the player no longer does)."""
+    pub = rospy.Publisher('/clock', Clock, queue_size=10)
+    t0, w0 = last_clock['t'] or rospy.Time(0), time.time()
+    while not stop.is_set() and not rospy.is_shutdown():
+        pub.publish(Clock(clock=t0 + rospy.Duration.from_sec(time.time() - w0)))
+        time.sleep(0.01)
+
+
+def main():
+    rospy.init_node('bag_replay')
+    out_dir = rospy.get_param('~out_dir')
+    map_name = rospy.get_param('~map_name', 'map')
+    player = rospy.get_param('~player_node', '/replay_player')
+    player_timeout = float(rospy.get_param('~player_timeout_s', 60.0))
+    catch_up_timeout = float(rospy.get_param('~catch_up_timeout_s', 10.0))
+    map_timeout = float(rospy.get_param('~map_timeout_s', 10.0))
+    relay = Relay(rospy.get_param('~map_frame', 'map'), rospy.get_param('~base_frame', 'base_link'),
+                  int(rospy.get_param('~max_held_scans', 200)))
+    last = {'pose': None, 't': None}
+    truth, slam = [], []
+
+    def on_pose(msg):
+        last['pose'] = msg.header.stamp
+        slam.append(_pose_row(msg.header.stamp, msg.pose))
+
+    rospy.Subscriber('/clock', Clock, lambda m: last.__setitem__('t', m.clock), queue_size=10)
+    rospy.Subscriber('slam_out_pose', PoseStamped, on_pose, queue_size=50)
+    if rospy.get_param('~ground_truth', False):
+        rospy.Subscriber('ground_truth', Odometry, lambda m: truth.append(_pose_row(m.header.stamp, m.pose.pose)),
+                         queue_size=200)
+    master = rosgraph.Master(rospy.get_name())
+
+    deadline = time.time() + player_timeout
+    while relay.scan_pub.get_num_connections() == 0 or relay.tf_pub.get_num_connections() == 0:
+        if rospy.is_shutdown():
+            return
+        if time.time() > deadline:
+            rospy.logfatal('bag_replay: SLAM did not subscribe to scan and /tf within %.0f s', player_timeout)
+            sys.exit(1)
+        time.sleep(0.1)
+    relay.subscribe()
+    while not node_alive(master, player):
+        if rospy.is_shutdown():
+            return
+        if time.time() > deadline:
+            rospy.logfatal('bag_replay: the player %s did not start within %.0f s', player, player_timeout)
+            sys.exit(1)
+        time.sleep(0.2)
+    rospy.loginfo('bag_replay: %s is playing the bag', player)
+    while node_alive(master, player) and not rospy.is_shutdown():
+        time.sleep(0.2)
+    stop = threading.Event()
+    threading.Thread(target=keep_clock, args=(last, stop), daemon=True).start()
+    with relay.lock:
+        relay.flush_all = True
+    relay.flush()
+    rospy.loginfo('bag_replay: the bag has been played (last scan at %.2f s)',
+                  relay.last_scan.to_sec() if relay.last_scan else float('nan'))
+    deadline = time.time() + catch_up_timeout
+    while time.time() < deadline and relay.last_scan is not None and (last['pose'] is None
+                                                                      or last['pose'] < relay.last_scan):
+        time.sleep(0.05)
+    try:
+        rospy.wait_for_service('dynamic_map', timeout=map_timeout)
+        grid = rospy.ServiceProxy('dynamic_map', GetMap)().map
+    except (rospy.ROSException, rospy.ServiceException) as err:
+        rospy.logfatal('bag_replay: no map from dynamic_map: %s', err)
+        stop.set()
+        sys.exit(1)
+    stop.set()
+    info = grid.info
+    m = OccupancyMap(np.asarray(grid.data, dtype=np.int8).reshape(info.height, info.width), info.resolution,
+                     (info.origin.position.x, info.origin.position.y))
+    os.makedirs(out_dir, exist_ok=True)
+    pgm, yml = save_map_server(m, os.path.join(out_dir, map_name))
+    png = draw_map(os.path.join(out_dir, map_name + '.png'), m, title='map replayed from the bag')
+    rospy.loginfo('bag_replay: wrote %s, %s, %s', yml, pgm, png)
+    if truth and slam:
+        errors = {k: v for k, v in localisation_errors(slam, truth).items() if not hasattr(v, 'shape')}
+        path = os.path.join(out_dir, map_name + '_errors.json')
+        with open(path, 'w') as f:
+            json.dump(errors, f, indent=1, sort_keys=True)
+        rospy.loginfo('bag_replay: replayed SLAM vs ground truth %s (%s)', errors, path)
+    print(f'bag_replay: wrote {yml} {pgm} {png}', flush=True)
+    rospy.signal_shutdown('map saved')
