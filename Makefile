@@ -30,9 +30,10 @@ sim: deps build
 	  roslaunch alandr sim.launch duration:=$(SIM_SECONDS) rate:=0
 
 # One whole delivery in scene1 (rate 3, recorded), then output/deliver/: summary.json, PNGs, rviz.png.
-# The report is made even when the delivery fails; the exit status is 0 only when the block was delivered.
+# A previous output/deliver/ is kept as output/deliver-<date-time>/. The report is made even when the delivery fails; the exit status is 0 only when the block was delivered.
 deliver: deps build
-	rm -rf output/deliver && mkdir -p output/deliver
+	[ ! -d output/deliver ] || mv output/deliver output/deliver-$$(date +%Y%m%d-%H%M%S)
+	mkdir -p output/deliver
 	source $(WS)/devel/setup.bash && \
 	  tools/with_free_master.sh roslaunch alandr deliver.launch rate:=3 record:=true \
 	    bag:=$(CURDIR)/output/deliver/deliver.bag result_file:=$(CURDIR)/output/deliver/result.json; \

@@ -4,7 +4,9 @@
      roslaunch alandr localization.launch map:=FILE.yaml [initial_pose_x:=X initial_pose_y:=Y initial_pose_a:=YAW]
                                           [map_server:=false] [scan:=TOPIC] [random_seed:=N]
      The initial pose is base_link's pose in the map frame (for a map saved by a mapping run: the pose relative to
-     where that run's SLAM started). map_server:=false uses a /map (and static_map) someone else serves. -->
+     where that run's SLAM started). map_server:=false uses a /map (and static_map) someone else serves.
+     world_frame:=world also has map_server publish the static identity world -> map (the map frame is the world frame,
+     as for maps saved by mapping.launch). -->
 <launch>
   <arg name="map" default="$(find alandr)/maps/scene1.yaml"/>
   <arg name="map_server" default="true"/>
@@ -19,9 +21,11 @@
   <arg name="odom_frame_id" default="odom"/>
   <arg name="base_frame_id" default="base_link"/>
   <arg name="random_seed" default="42"/>
+  <arg name="world_frame" default=""/>
 
   <node if="$(arg map_server)" name="map_server" pkg="alandr" type="map_server" args="$(arg map)">
     <param name="frame_id" value="$(arg global_frame_id)"/>
+    <param name="world_frame" value="$(arg world_frame)"/>
   </node>
 
   <node name="localizer_node" pkg="alandr" type="localizer_node" output="screen">

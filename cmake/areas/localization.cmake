@@ -39,7 +39,8 @@ if(CATKIN_ENABLE_TESTING)
     if(TARGET ${test_name})
       # catkin_add_gtest links GTest::gtest only; these tests use gtest's main().
       target_link_libraries(${test_name} alandr_localization GTest::gtest_main)
-      target_compile_definitions(${test_name} PRIVATE ALANDR_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data")
+      target_compile_definitions(${test_name} PRIVATE ALANDR_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data"
+        ALANDR_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
     endif()
   endforeach()
 endif()
@@ -69,4 +70,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/localization_tracking.test)
   add_rostest(test/ros/localization_global.test)
   add_rostest(test/ros/localization_kidnap.test)
+  # mapping.launch writes a map_server map (short route, temp folder): loads in map_files and map_server, equals the
+  # SLAM map, occupied cells on real surfaces.
+  add_rostest(test/ros/mapping_save.test)
+  # One full delivery in amcl mode (deliver.launch mode:=amcl on maps/scene1.yaml), judged from ground truth.
+  add_rostest(test/ros/deliver_amcl.test)
 endif()

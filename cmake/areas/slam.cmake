@@ -9,6 +9,11 @@ add_library(alandr_slam
 target_include_directories(alandr_slam PUBLIC ${PROJECT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(alandr_slam PUBLIC alandr_common)
 set_target_properties(alandr_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# A shared library (catkin: BUILD_SHARED_LIBS) otherwise calls its own exported functions through the PLT and may
+# not inline them (the ray walk calls the cell updates per beam); same numbers, no interposition of our symbols.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(alandr_slam PRIVATE -fno-semantic-interposition)
+endif()
 
 set(ALANDR_SLAM_GTESTS slam_grid_test slam_matcher_test slam_scan_filter_test slam_processor_test)
 
@@ -55,7 +60,7 @@ if(CATKIN_ENABLE_TESTING)
       endif()
     endif()
   endforeach()
-  foreach(rt slam_scene1)
+  foreach(rt slam_scene1 slam_tf_wait)
     if(EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${rt}.test AND NOT ALANDR_DEV_NO_ROS)
       add_rostest(${PROJECT_SOURCE_DIR}/test/ros/${rt}.test)
     endif()

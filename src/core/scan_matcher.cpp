@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/slam/scan_matcher.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <type_traits>
@@ -133,29 +137,71 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
     }
     double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0, g0 = 0, g1 = 0, g2 = 0;
     double cost = 0.0, sum_r2 = 0.0;
-    for (int k = 0; k < used; ++k)
+#if defined(__SSE2__)
+    constexpr bool PAIRED = !HUBER;
+#else
+    constexpr bool PAIRED = false;
+#endif
+    if constexpr (PAIRED)
     {
-      const double* q = t + 4 * k;
-      const double gx = q[0], gy = q[1], jt = q[2], resid = q[3];
-      sum_r2 += resid * resid;
-      double wgx = gx, wgy = gy, wjt = jt;
-      if constexpr (HUBER)
+#if defined(__SSE2__)
+      // The ten sums in five pairs of SSE2 lanes: each lane does the scalar loop's multiply and add in the same
+      // order, so the sums are the same to the last bit (no FMA without -mfma); half the arithmetic instructions.
+      __m128d a_h00_h01 = _mm_setzero_pd(), a_h02_h11 = _mm_setzero_pd(), a_h12_h22 = _mm_setzero_pd();
+      __m128d a_g0_g1 = _mm_setzero_pd(), a_g2_r2 = _mm_setzero_pd();
+      for (int k = 0; k < used; ++k)
       {
+        const __m128d gxy = _mm_loadu_pd(t + 4 * k);      // gx, gy
+        const __m128d jr = _mm_loadu_pd(t + 4 * k + 2);   // jt, resid
+        const __m128d gxgx = _mm_unpacklo_pd(gxy, gxy);   // gx, gx
+        const __m128d jtgy = _mm_shuffle_pd(jr, gxy, 2);  // jt, gy
+        const __m128d gyjt = _mm_shuffle_pd(gxy, jr, 1);  // gy, jt
+        const __m128d jtjt = _mm_unpacklo_pd(jr, jr);     // jt, jt
+        const __m128d rr = _mm_unpackhi_pd(jr, jr);       // resid, resid
+        a_h00_h01 = _mm_add_pd(a_h00_h01, _mm_mul_pd(gxgx, gxy));
+        a_h02_h11 = _mm_add_pd(a_h02_h11, _mm_mul_pd(gxy, jtgy));
+        a_h12_h22 = _mm_add_pd(a_h12_h22, _mm_mul_pd(gyjt, jtjt));
+        a_g0_g1 = _mm_add_pd(a_g0_g1, _mm_mul_pd(gxy, rr));
+        a_g2_r2 = _mm_add_pd(a_g2_r2, _mm_mul_pd(jr, rr));
+      }
+      double v[2];
+      _mm_storeu_pd(v, a_h00_h01);
+      h00 = v[0];
+      h01 = v[1];
+      _mm_storeu_pd(v, a_h02_h11);
+      h02 = v[0];
+      h11 = v[1];
+      _mm_storeu_pd(v, a_h12_h22);
+      h12 = v[0];
+      h22 = v[1];
+      _mm_storeu_pd(v, a_g0_g1);
+      g0 = v[0];
+      g1 = v[1];
+      _mm_storeu_pd(v, a_g2_r2);
+      g2 = v[0];
+      sum_r2 = v[1];
+#endif
+    }
+    else
+    {  // with w = 1 (no Huber) the same numbers as the paired sums
+      for (int k = 0; k < used; ++k)
+      {
+        const double* q = t + 4 * k;
+        const double gx = q[0], gy = q[1], jt = q[2], resid = q[3];
+        sum_r2 += resid * resid;
         const double w = std::abs(resid) > huber ? huber / std::abs(resid) : 1.0;
         cost += w * resid * resid;
-        wgx *= w;
-        wgy *= w;
-        wjt *= w;
+        const double wgx = gx * w, wgy = gy * w, wjt = jt * w;
+        h00 += wgx * gx;
+        h01 += wgx * gy;
+        h02 += wgx * jt;
+        h11 += wgy * gy;
+        h12 += wgy * jt;
+        h22 += wjt * jt;
+        g0 += wgx * resid;
+        g1 += wgy * resid;
+        g2 += wjt * resid;
       }
-      h00 += wgx * gx;
-      h01 += wgx * gy;
-      h02 += wgx * jt;
-      h11 += wgy * gy;
-      h12 += wgy * jt;
-      h22 += wjt * jt;
-      g0 += wgx * resid;
-      g1 += wgy * resid;
-      g2 += wjt * resid;
     }
     e.H << h00, h01, h02, h01, h11, h12, h02, h12, h22;
     e.g << g0, g1, g2;

@@ -2,6 +2,7 @@
 #include "alandr/nodes/conversions.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace alandr
 {
@@ -33,6 +34,32 @@ Pose2D toPose2D(const geometry_msgs::Transform& t)
 Pose2D toPose2D(const geometry_msgs::Pose& p)
 {
   return Pose2D(p.position.x, p.position.y, yawOf(p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w));
+}
+
+bool toPose2DChecked(const geometry_msgs::Pose& p, Pose2D& out, std::string* why)
+{
+  const auto& q = p.orientation;
+  const double qn = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+  std::ostringstream ss;
+  if (!std::isfinite(p.position.x) || !std::isfinite(p.position.y))
+  {
+    ss << "position (" << p.position.x << ", " << p.position.y << ") is not finite";
+  }
+  else if (!std::isfinite(qn) || qn < 1e-12)
+  {
+    ss << "orientation (" << q.x << ", " << q.y << ", " << q.z << ", " << q.w << ") is not a rotation";
+  }
+  else
+  {
+    const double n = std::sqrt(qn);  // yawOf() assumes a unit quaternion
+    out = Pose2D(p.position.x, p.position.y, yawOf(q.x / n, q.y / n, q.z / n, q.w / n));
+    return true;
+  }
+  if (why)
+  {
+    *why = ss.str();
+  }
+  return false;
 }
 
 geometry_msgs::Transform toTransformMsg(const Pose2D& p)

@@ -5,13 +5,21 @@
 // Publishes: map (nav_msgs/OccupancyGrid, latched), map_metadata (nav_msgs/MapMetaData, latched)
 // Services:  static_map (nav_msgs/GetMap)
 // Parameters: ~frame_id (string, "map"): the map's frame.
-// A missing, truncated or inconsistent file is reported with the file and the field, and the node exits 1.
+//             ~world_frame (string, "" = none): also publish the static tf world_frame -> frame_id (not in ROS
+//             map_server; Debian has no static_transform_publisher), the map frame's pose in it given by
+//             ~world_to_map ([x, y, yaw] in m, m, rad; default [0, 0, 0]: the map frame is the world frame).
+// A missing, truncated or inconsistent file is reported with the file and the field, and the node exits 1; so is a
+// malformed ~world_to_map.
+#include <cmath>
 #include <string>
+#include <vector>
 
+#include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/GetMap.h>
 #include <nav_msgs/MapMetaData.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 
 #include "alandr/maps/map_file.h"
 #include "alandr/nodes/localization_conversions.h"
@@ -47,6 +55,32 @@ int main(int argc, char** argv)
   response.map.info.map_load_time = response.map.header.stamp;
   ROS_INFO("map_server: read a %u x %u map at %.3f m/cell from %s", response.map.info.width, response.map.info.height,
            response.map.info.resolution, path.c_str());
+
+  std::string world_frame;
+  private_nh.param("world_frame", world_frame, world_frame);
+  tf2_ros::StaticTransformBroadcaster static_broadcaster;
+  if (!world_frame.empty())
+  {
+    std::vector<double> pose{0.0, 0.0, 0.0};
+    if (private_nh.hasParam("world_to_map") &&
+        (!private_nh.getParam("world_to_map", pose) || pose.size() != 3 || !std::isfinite(pose[0]) ||
+         !std::isfinite(pose[1]) || !std::isfinite(pose[2])))
+    {
+      ROS_ERROR("map_server: ~world_to_map must be a list of 3 finite numbers [x, y, yaw] (m, m, rad)");
+      return 1;
+    }
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = response.map.header.stamp;
+    t.header.frame_id = world_frame;
+    t.child_frame_id = frame_id;
+    t.transform.translation.x = pose[0];
+    t.transform.translation.y = pose[1];
+    t.transform.rotation.z = std::sin(pose[2] / 2.0);
+    t.transform.rotation.w = std::cos(pose[2] / 2.0);
+    static_broadcaster.sendTransform(t);
+    ROS_INFO("map_server: static tf %s -> %s (%.3f, %.3f, %.3f rad)", world_frame.c_str(), frame_id.c_str(), pose[0],
+             pose[1], pose[2]);
+  }
 
   ros::Publisher map_pub = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   ros::Publisher meta_pub = nh.advertise<nav_msgs::MapMetaData>("map_metadata", 1, true);

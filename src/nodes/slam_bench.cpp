@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 #include <sys/stat.h>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -248,7 +249,7 @@ int main(int argc, char** argv)
     for (const auto& b : scans)
     {
       const double t0 = threadCpuMs();
-      const slam::FilteredScan f = slam::filterScan(b.raw, b.laser_in_base, fp);
+      slam::FilteredScan f = slam::filterScan(b.raw, b.laser_in_base, fp);
       slam::ScanInput in;
       in.stamp = b.t;
       in.laser_in_base = b.laser_in_base;
@@ -256,7 +257,7 @@ int main(int argc, char** argv)
       in.odom_pose = b.odom;
       if (f.ok)
       {
-        in.points_base = f.points_base;
+        in.points_base = std::move(f.points_base);  // no copy inside the timed region
       }
       const slam::SlamUpdateResult r = s.update(in);
       ms.push_back(threadCpuMs() - t0);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/MapMetaData.h>
@@ -95,11 +96,14 @@ SlamNode::SlamNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_
   scan_filter_->registerFailureCallback(
       boost::bind(&SlamNode::scanDropped, this, boost::placeholders::_1, boost::placeholders::_2));
   map_timer_ = nh.createTimer(ros::Duration(node_params_.map_pub_period), &SlamNode::publishMap, this);
-  ROS_INFO_STREAM("slam_node: scans on '" << nh.resolveName(node_params_.scan_topic) << "', frames "
-                                          << node_params_.map_frame << " -> " << node_params_.odom_frame << " -> "
-                                          << node_params_.base_frame << ", start pose (" << slam_params_.initial_pose.x
-                                          << ", " << slam_params_.initial_pose.y << ", "
-                                          << slam_params_.initial_pose.theta << ")");
+  ROS_INFO_STREAM("slam_node: scans on '"
+                  << nh.resolveName(node_params_.scan_topic) << "', frames " << node_params_.map_frame << " -> "
+                  << node_params_.odom_frame << " -> " << node_params_.base_frame << ", start pose ("
+                  << slam_params_.initial_pose.x << ", " << slam_params_.initial_pose.y << ", "
+                  << slam_params_.initial_pose.theta << ")"
+                  << (node_params_.use_tf_pose_start_estimate ? " replaced by tf " + node_params_.map_frame + " -> " +
+                                                                    node_params_.base_frame + " at the first scan"
+                                                              : std::string()));
 }
 
 void SlamNode::readParams(ros::NodeHandle& pnh)
@@ -147,10 +151,7 @@ void SlamNode::readParams(ros::NodeHandle& pnh)
   {
     throw std::invalid_argument("slam_node: map_pub_period " + std::to_string(p.map_pub_period) + " must be > 0");
   }
-  if (p.use_tf_pose_start_estimate)
-  {
-    ROS_WARN("slam_node: use_tf_pose_start_estimate is not supported (the start pose is ~initial_pose): ignored");
-  }
+  start_from_tf_ = p.use_tf_pose_start_estimate;
 }
 
 void SlamNode::scanDropped(const sensor_msgs::LaserScan::ConstPtr& scan,
@@ -217,7 +218,7 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
       return;
     }
   }
-  const slam::FilteredScan f = slam::filterScan(toRawScan(*scan), laser_in_base, slam::scanFilterParams(slam_params_));
+  slam::FilteredScan f = slam::filterScan(toRawScan(*scan), laser_in_base, slam::scanFilterParams(slam_params_));
   if (!f.ok || !f.warnings.empty())
   {
     if (scan_warn_.ready(wall))
@@ -231,11 +232,15 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
     }
   }
 
+  if (start_from_tf_ && !startFromTf(stamp, wall))
+  {
+    return;
+  }
   last_scan_stamp_ = stamp;
   last_scan_clock_ = now;
   slam::ScanInput in;
   in.stamp = stamp.toSec();
-  in.points_base = f.points_base;
+  in.points_base = std::move(f.points_base);
   in.laser_in_base = laser_in_base;
   std::string odom_child = node_params_.odom_frame;
   try
@@ -307,6 +312,47 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
     ROS_INFO("slam_node: scan %d: %.3f ms (mean %.3f ms), %s", scans_, ms, time_sum_ms_ / scans_,
              slam::toString(r.status));
   }
+}
+
+bool SlamNode::startFromTf(const ros::Time& stamp, double wall)
+{
+  geometry_msgs::TransformStamped t;
+  try
+  {
+    t = tf_buffer_.lookupTransform(node_params_.map_frame, node_params_.base_frame, stamp,
+                                   ros::Duration(node_params_.tf_timeout));
+  }
+  catch (const tf2::TransformException& e)
+  {
+    try
+    {
+      t = tf_buffer_.lookupTransform(node_params_.map_frame, node_params_.base_frame, ros::Time(0));
+    }
+    catch (const tf2::TransformException&)
+    {
+      if (start_warn_.ready(wall))
+      {
+        ROS_WARN_STREAM("slam_node: use_tf_pose_start_estimate: no tf "
+                        << node_params_.map_frame << " -> " << node_params_.base_frame << " (" << e.what()
+                        << "): scan dropped, waiting for the start pose (" << start_warn_.suppressedBefore()
+                        << " similar warnings suppressed)");
+      }
+      return false;
+    }
+  }
+  const Pose2D pose = toPose2D(t.transform);
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta))
+  {
+    if (start_warn_.ready(wall))
+    {
+      ROS_WARN_STREAM("slam_node: use_tf_pose_start_estimate: tf "
+                      << node_params_.map_frame << " -> " << node_params_.base_frame << " is not finite: scan dropped");
+    }
+    return false;
+  }
+  start_from_tf_ = false;
+  restartAt(pose, "start pose from tf " + node_params_.map_frame + " -> " + node_params_.base_frame);
+  return true;
 }
 
 void SlamNode::publishPose(const ros::Time& stamp, const std::string& odom_child)
@@ -410,11 +456,25 @@ bool SlamNode::poseInMap(const geometry_msgs::PoseWithCovarianceStamped& msg, Po
   }
 }
 
+void SlamNode::restartAtDefault(const std::string& why)
+{
+  if (node_params_.use_tf_pose_start_estimate)
+  {
+    restartAt(slam_params_.initial_pose, why);
+    start_from_tf_ = true;  // the pose above is replaced by tf at the next scan
+    ROS_INFO_STREAM("slam_node: the start pose comes from tf " << node_params_.map_frame << " -> "
+                                                               << node_params_.base_frame << " at the next scan");
+    return;
+  }
+  restartAt(slam_params_.initial_pose, why);
+}
+
 void SlamNode::initialPoseCallback(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg)
 {
   Pose2D p;
   if (poseInMap(*msg, p))
   {
+    start_from_tf_ = false;  // an explicit pose wins over use_tf_pose_start_estimate
     restartAt(p, "initialpose received");
   }
 }
@@ -423,7 +483,7 @@ void SlamNode::sysCommandCallback(const std_msgs::String::ConstPtr& msg)
 {
   if (msg->data == "reset")
   {
-    restartAt(slam_params_.initial_pose, "syscommand reset");
+    restartAtDefault("syscommand reset");
   }
 }
 
@@ -435,7 +495,7 @@ bool SlamNode::mapService(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response
 
 bool SlamNode::resetService(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
 {
-  restartAt(slam_params_.initial_pose, "reset_map called");
+  restartAtDefault("reset_map called");
   res.success = true;
   res.message = "map cleared";
   return true;
@@ -453,28 +513,17 @@ bool SlamNode::pauseService(std_srvs::SetBool::Request& req, std_srvs::SetBool::
   return true;
 }
 
-bool SlamNode::restartService(alandr::RestartMappingWithNewPose::Request& req,
-                              alandr::RestartMappingWithNewPose::Response& res)
+bool SlamNode::restartService(alandr::ResetMapping::Request& req, alandr::ResetMapping::Response&)
 {
-  geometry_msgs::PoseWithCovarianceStamped msg;
-  msg.header.frame_id = req.frame_id;
-  msg.pose.pose = toPoseMsg(Pose2D(req.x, req.y, req.yaw));
-  Pose2D p;
-  if (!std::isfinite(req.x) || !std::isfinite(req.y) || !std::isfinite(req.yaw))
+  Pose2D pose;
+  std::string why;
+  if (!toPose2DChecked(req.initial_pose, pose, &why))
   {
-    res.success = false;
-    res.message = "pose must be finite";
-    return true;
+    ROS_WARN_STREAM("slam_node: restart_mapping_with_new_pose: initial_pose " << why << ": refused, map kept");
+    return false;
   }
-  if (!poseInMap(msg, p))
-  {
-    res.success = false;
-    res.message = "no tf from '" + req.frame_id + "' to " + node_params_.map_frame;
-    return true;
-  }
-  restartAt(p, "restart_mapping_with_new_pose called");
-  res.success = true;
-  res.message = "map cleared";
+  start_from_tf_ = false;  // an explicit pose wins over use_tf_pose_start_estimate
+  restartAt(pose, "restart_mapping_with_new_pose called");
   return true;
 }
 }  // namespace nodes

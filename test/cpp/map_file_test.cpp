@@ -366,3 +366,29 @@ TEST(MapFileErrors, SavingAnEmptyMapOrIntoAMissingFolderFails)
     EXPECT_NE(std::string(e.what()).find("/no/such/folder/map.pgm"), std::string::npos) << e.what();
   }
 }
+
+TEST(MapFile, LoadsTheCommittedScene1MapAndSavesItBackByteForByte)
+{
+  // maps/scene1.{yaml,pgm}: written by mapping.launch (slam_recorder, alandr.mapping.map_files, map_saver's rules).
+  const std::string yaml = std::string(ALANDR_MAPS_DIR) + "/scene1.yaml";
+  const OccupancyMap map = alandr::maps::loadMap(yaml);
+  EXPECT_DOUBLE_EQ(map.resolution, 0.05);
+  EXPECT_DOUBLE_EQ(map.origin.theta, 0.0);
+  ASSERT_GT(map.width, 160);  // scene1 is 8 m x 6 m inside its walls
+  ASSERT_GT(map.height, 120);
+  int cx = 0, cy = 0;
+  map.worldToCell(Eigen::Vector2d(-2.7, -2.0), cx, cy);  // the start pose (map frame = world frame)
+  ASSERT_TRUE(map.contains(cx, cy));
+  EXPECT_EQ(map.at(cx, cy), 0);
+  map.worldToCell(Eigen::Vector2d(0.0, -3.0), cx, cy);  // the south wall's inner face, below the pillar
+  bool wall = false;
+  for (int dy = -2; dy <= 2; ++dy)
+  {
+    wall = wall || (map.contains(cx, cy + dy) && map.at(cx, cy + dy) == 100);
+  }
+  EXPECT_TRUE(wall) << "no occupied cell within two cells of (0, -3)";
+  // Our saver writes the same files again (the PGM's comment names alandr map_saver, as the Python writer's does).
+  const std::string again = alandr::maps::saveMap(map, tempDir() + "/scene1_again");
+  EXPECT_EQ(readFile(again).substr(readFile(again).find('\n')), readFile(yaml).substr(readFile(yaml).find('\n')));
+  EXPECT_EQ(readFile(tempDir() + "/scene1_again.pgm"), readFile(std::string(ALANDR_MAPS_DIR) + "/scene1.pgm"));
+}

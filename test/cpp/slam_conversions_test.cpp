@@ -119,3 +119,36 @@ TEST(Conversions, FrameIds)
   EXPECT_FALSE(isValidFrameId(""));
   EXPECT_FALSE(isValidFrameId("base link"));
 }
+
+TEST(Conversions, RequestedPoseIsCheckedBeforeUse)
+{
+  geometry_msgs::Pose p;
+  p.position.x = 1.0;
+  p.position.y = 2.0;
+  p.position.z = 0.7;  // ignored
+  p.orientation.z = 2.0 * std::sin(0.3);
+  p.orientation.w = 2.0 * std::cos(0.3);  // not normalised: still yaw 0.6
+  Pose2D out;
+  std::string why;
+  ASSERT_TRUE(toPose2DChecked(p, out, &why)) << why;
+  EXPECT_NEAR(out.x, 1.0, 1e-12);
+  EXPECT_NEAR(out.y, 2.0, 1e-12);
+  EXPECT_NEAR(out.theta, 0.6, 1e-12);
+
+  geometry_msgs::Pose zero = p;
+  zero.orientation.z = 0.0;
+  zero.orientation.w = 0.0;
+  out = Pose2D(9, 9, 9);
+  EXPECT_FALSE(toPose2DChecked(zero, out, &why));
+  EXPECT_NE(why.find("orientation"), std::string::npos) << why;
+  EXPECT_EQ(out.x, 9.0) << "output untouched on failure";
+
+  geometry_msgs::Pose nan_pos = p;
+  nan_pos.position.y = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(toPose2DChecked(nan_pos, out, &why));
+  EXPECT_NE(why.find("position"), std::string::npos) << why;
+
+  geometry_msgs::Pose inf_q = p;
+  inf_q.orientation.x = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(toPose2DChecked(inf_q, out));  // 'why' optional
+}

@@ -31,6 +31,12 @@ double yawOf(double qx, double qy, double qz, double qw);
 Pose2D toPose2D(const geometry_msgs::Transform& t);
 Pose2D toPose2D(const geometry_msgs::Pose& p);
 
+/// A requested pose (restart_mapping_with_new_pose): true and 'out' set when the position is finite and the
+/// quaternion finite and non-zero (normalised here, so it need not be a unit one); else false and 'why' (when
+/// given) names the bad field and its value. Example: position (1, 2, 0), orientation (0, 0, 0, 2) -> (1, 2, 0);
+/// orientation (0, 0, 0, 0) -> false, "orientation (0, 0, 0, 0) is not a rotation".
+bool toPose2DChecked(const geometry_msgs::Pose& p, Pose2D& out, std::string* why = nullptr);
+
 /// 3-D messages from a planar pose (z = 0).
 geometry_msgs::Transform toTransformMsg(const Pose2D& p);
 geometry_msgs::Pose toPoseMsg(const Pose2D& p);

@@ -8,8 +8,11 @@
 //             poseupdate (geometry_msgs/PoseWithCovarianceStamped); tf map->odom (~pub_map_odom_transform; map->base
 //             when no odom frame exists) and static world->map = identity (~pub_world_map_transform).
 // Services:   dynamic_map (nav_msgs/GetMap, ~advertise_map_service), reset_map (std_srvs/Trigger),
-//             pause_mapping (std_srvs/SetBool), restart_mapping_with_new_pose (alandr/RestartMappingWithNewPose).
-// tf used:    laser frame -> base_frame (~use_tf_scan_transformation), odom_frame -> base_frame (motion prior).
+//             pause_mapping (std_srvs/SetBool), restart_mapping_with_new_pose (alandr/ResetMapping, hector's type:
+//             geometry_msgs/Pose initial_pose of base_link in map, empty response).
+// tf used:    laser frame -> base_frame (~use_tf_scan_transformation), odom_frame -> base_frame (motion prior),
+//             map_frame -> base_frame at the first scan after start or a reset to the default pose
+//             (~use_tf_pose_start_estimate: the start pose comes from tf instead of ~initial_pose).
 // ~Params:    every SlamParams field under its own name (defaults and units in alandr/slam/hector_slam.h and
 //             doc/slam.md) plus base_frame (base_link), map_frame (map), odom_frame (odom), world_frame (world),
 //             scan_topic (scan), pub_map_odom_transform (true), pub_world_map_transform (true),
@@ -38,7 +41,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
-#include "alandr/RestartMappingWithNewPose.h"
+#include "alandr/ResetMapping.h"
 #include "alandr/common/throttle.h"
 #include "alandr/slam/hector_slam.h"
 
@@ -90,8 +93,12 @@ private:
   bool mapService(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res);
   bool resetService(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   bool pauseService(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
-  bool restartService(alandr::RestartMappingWithNewPose::Request& req,
-                      alandr::RestartMappingWithNewPose::Response& res);
+  bool restartService(alandr::ResetMapping::Request& req, alandr::ResetMapping::Response& res);
+  /// Restart at the default start pose: ~initial_pose, or (use_tf_pose_start_estimate) tf at the next scan.
+  void restartAtDefault(const std::string& why);
+  /// use_tf_pose_start_estimate: puts the start pose from tf map_frame -> base_frame into the core. False (scan
+  /// to be dropped, throttled warning) while that transform is unavailable.
+  bool startFromTf(const ros::Time& stamp, double wall);
 
   SlamNodeParams node_params_;
   slam::SlamParams slam_params_;
@@ -113,6 +120,8 @@ private:
   Throttle tf_warn_{5.0};
   Throttle scan_warn_{5.0};
   Throttle odom_warn_{10.0};
+  Throttle start_warn_{5.0};
+  bool start_from_tf_ = false;  ///< the next scan takes its start pose from tf (use_tf_pose_start_estimate)
   bool have_map_ = false;
   bool odom_seen_ = false;
   bool waiting_for_odom_ = true;  ///< the scan filter also waits for odom_frame until it proves absent

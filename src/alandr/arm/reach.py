@@ -224,6 +224,36 @@ class GraspPlanner:
         T_cam = camera_down_pose(np.asarray(point_ur3, dtype=float) + (0.0, 0.0, h), theta - math.pi / 2)
         return T_cam @ np.linalg.inv(self.model.camera_in_tool), T_cam
 
+    def survey_camera_pose(self, aim_ur3, radius_m=0.2, height_m=0.4):
+        """(tool pose, camera pose) of an oblique survey look: the camera radius_m out from joint 1's axis towards
+        aim_ur3 (a point on the floor or a top face, ur3_base_link), height_m above the UR3 base, its optical axis
+        through aim_ur3, the image x axis horizontal (no roll).
+
+        >>> from alandr.arm.ur3 import load_ur3
+        >>> from alandr.robot import load_robot
+        >>> g = GraspPlanner(load_ur3(), load_robot())
+        >>> T_tool, T_cam = g.survey_camera_pose((0.9, 0.0, -0.19))
+        >>> [round(float(v), 3) for v in T_cam[:3, 3]], round(float(T_cam[2, 2]), 2), g.solver.solve(T_tool, g.model.home).success
+        ([0.2, 0.0, 0.4], -0.64, True)
+        """
+        aim = np.asarray(aim_ur3, dtype=float)
+        bearing = math.atan2(aim[1] - self.reach.axis1_xy[1], aim[0] - self.reach.axis1_xy[0])
+        position = np.array([self.reach.axis1_xy[0] + radius_m * math.cos(bearing),
+                             self.reach.axis1_xy[1] + radius_m * math.sin(bearing), height_m])
+        z = aim - position
+        if np.linalg.norm(z[:2]) < 1e-6:
+            raise ValueError(f'survey look: aim point {aim.tolist()} is (nearly) under the camera')
+        z /= np.linalg.norm(z)
+        x = np.cross(z, (0.0, 0.0, 1.0))
+        x /= np.linalg.norm(x)
+        T_cam = np.eye(4)
+        T_cam[:3, 0], T_cam[:3, 1], T_cam[:3, 2], T_cam[:3, 3] = x, np.cross(z, x), z, position
+        return T_cam @ np.linalg.inv(self.model.camera_in_tool), T_cam
+
+    def base_to_ur3_matrix(self):
+        """4 x 4 pose of ur3_base_link in base_link (the robot's mount)."""
+        return self._T_base_ur3.copy()
+
     def in_report_grasp_region(self, point_ur3):
         """The report's rule: 0.2-0.375 m from the UR3 base, bearing within +-130 deg of forward."""
         distance, bearing = math.hypot(point_ur3[0], point_ur3[1]), math.atan2(point_ur3[1], point_ur3[0])

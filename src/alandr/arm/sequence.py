@@ -13,6 +13,7 @@ The sequencer talks to the world through a port (the node implements it with ROS
     port.phase(name) -> None                         feedback
 
 Points are given in base_link (x, y; z where it matters) and converted to ur3_base_link with the robot's mount.
+Survey (``survey``): the camera 0.4 m above the UR3 base, looking obliquely at a point up to ~1.3 m away.
 Pick (``pick``):
 1. check that the block at the expected point is graspable (GraspPlanner.check_block, exact IK on the grasp,
    approach and camera poses, and clear of the footprint): if not, "unreachable" BEFORE any motion;
@@ -56,6 +57,8 @@ class SequenceParams:
     place_approach_m: float = 0.06      # height of the pose above the place pose
     lift_m: float = 0.05                # straight lift after grasping (to the approach height)
     max_locate_shift_m: float = 0.08    # a located block farther than this from the expected point: not ours
+    survey_radius_m: float = 0.2        # SURVEY: camera this far out from joint 1's axis towards the aim point
+    survey_height_m: float = 0.4        # SURVEY: camera this high above the UR3 base (0.64 m above the floor)
 
 
 @dataclasses.dataclass
@@ -130,6 +133,17 @@ class ArmSequencer:
         T_tool, _ = self.planner.camera_pose_over(top)
         q, failure = self._ik(T_tool, self.port.joints(), 'look')
         return failure or self._move_to(q, 'look')
+
+    def survey(self, point_base):
+        """Oblique survey look: the camera high over the UR3 base (SequenceParams.survey_*), aimed at the top face of
+        a block expected at point_base (x, y on the floor); sees ~1.3 m far (GraspPlanner.survey_camera_pose)."""
+        aim = self.to_ur3((point_base[0], point_base[1], self.planner.params.block_size_m))
+        try:
+            T_tool, _ = self.planner.survey_camera_pose(aim, self.params.survey_radius_m, self.params.survey_height_m)
+        except ValueError as err:
+            return _fail(INVALID, str(err))
+        q, failure = self._ik(T_tool, self.port.joints(), 'survey')
+        return failure or self._move_to(q, 'survey')
 
     def pick(self, point_base):
         p = self.params

@@ -2,7 +2,8 @@
 """arm_node: the actionlib server ``arm`` (alandr/Arm.action) around alandr.arm.sequence.ArmSequencer.
 
 Goals (Arm.action ``type``): JOINTS (``joints``), POSE (``pose``, any tf frame, IK), LOOK (camera above
-``point``), PICK (the block expected at ``point``), PLACE (put the held block down on ``point``), RELEASE (the
+``point``), SURVEY (camera ~survey_height above the arm base, looking obliquely at ``point``), PICK (the block
+expected at ``point``), PLACE (put the held block down on ``point``), RELEASE (the
 release configuration, then release). ``point``/``pose`` in any tf frame (empty = base_link). The result says
 why a goal failed: ``reason`` = unreachable | no blob | suction not confirmed | timeout | invalid goal | preempted.
 An unreachable block or place point is refused before any motion.
@@ -13,7 +14,8 @@ Calls:      suction/enable (std_srvs/SetBool), blob/locate (alandr/LocateBlob, w
 tf:         goal frames -> base_link / ur3_base_link (static, from robot_state_publisher)
 Parameters (private; defaults in alandr.arm.sequence.SequenceParams and ArmNodeParams below):
   ~timeout 60 (s, sim), ~settle_timeout 2.0 (s), ~settle_tolerance 0.002 (rad), ~locate_timeout 5.0 (s, wall),
-  ~dt, ~speed_scale, ~descend_speed_scale, ~press, ~suction_timeout, ~place_clearance, ~place_approach, ~lift
+  ~dt, ~speed_scale, ~descend_speed_scale, ~press, ~suction_timeout, ~place_clearance, ~place_approach, ~lift,
+  ~survey_radius 0.2 (m), ~survey_height 0.4 (m above the UR3 base)
 """
 import dataclasses
 import threading
@@ -40,7 +42,8 @@ BASE_FRAME, UR3_FRAME = 'base_link', 'ur3_base_link'
 # ~param name -> SequenceParams field
 SEQUENCE_PARAMS = {'dt': 'dt_s', 'speed_scale': 'speed_scale', 'descend_speed_scale': 'descend_speed_scale',
                    'press': 'press_m', 'suction_timeout': 'suction_timeout_s', 'place_clearance': 'place_clearance_m',
-                   'place_approach': 'place_approach_m', 'lift': 'lift_m'}
+                   'place_approach': 'place_approach_m', 'lift': 'lift_m', 'survey_radius': 'survey_radius_m',
+                   'survey_height': 'survey_height_m'}
 
 
 @dataclasses.dataclass
@@ -204,11 +207,13 @@ class ArmNode:
                 return Outcome(False, INVALID, f'pose orientation is not a unit quaternion: {o}')
             T = self._transform(UR3_FRAME, goal.pose.header.frame_id) @ _matrix(tr)
             return self.sequencer.move_pose(T)
-        if goal.type in (ArmGoal.LOOK, ArmGoal.PICK, ArmGoal.PLACE):
+        if goal.type in (ArmGoal.LOOK, ArmGoal.PICK, ArmGoal.PLACE, ArmGoal.SURVEY):
             pt = goal.point.point
             point = (self._transform(BASE_FRAME, goal.point.header.frame_id) @ [pt.x, pt.y, pt.z, 1.0])[:3]
             if goal.type == ArmGoal.LOOK:
                 return self.sequencer.look(point)
+            if goal.type == ArmGoal.SURVEY:
+                return self.sequencer.survey(point)
             if goal.type == ArmGoal.PICK:
                 return self.sequencer.pick(point)
             return self.sequencer.place(point)

@@ -1,11 +1,16 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""slam_recorder: records a mapping run and writes <~out_dir>/map.png, trajectory.png and trajectory.csv.
+"""slam_recorder: records a mapping run; writes <~out_dir>/map.png, trajectory.png, trajectory.csv and the map in
+map_server format (<~map_dir>/<~map_name>.yaml + .pgm, as map_saver writes it).
 
 Subscribes: ground_truth (nav_msgs/Odometry, world; evaluation only), ~done_topic (std_msgs/Bool, default
   route_driver/done): when true (or at shutdown) the files are written; with ~exit_when_written (true) the node exits.
+Publishes: ~map_saved (std_msgs/String, latched): the YAML path once the map file is written.
 tf: world -> ~base_frame (the SLAM pose through world -> map -> odom -> base_link) at each sampled ground-truth stamp.
 Service used: dynamic_map (nav_msgs/GetMap), every 10 s and at the end (the last one is written when SLAM is gone).
-Parameters: ~out_dir (required), ~world_frame (world), ~base_frame (base_link), ~sample_period (0.2 s).
+Parameters: ~out_dir (required), ~world_frame (world), ~base_frame (base_link), ~sample_period (0.2 s),
+  ~world (world file; names the map and is used for the logged map quality), ~map_dir ('' = no map file),
+  ~map_name ('' = the world's `name`), ~map_crop_margin (5 cells of margin around the known cells; < 0: the whole
+  SLAM grid), ~map_occupied / ~map_free (65 / 25 %, map_saver's --occ / --free).
 """
 import math
 import os
@@ -15,9 +20,11 @@ import rospy
 import tf2_ros
 from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetMap
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, String
 
+from alandr.mapping.map_files import crop_to_known, map_quality, save_map
 from alandr.mapping.plots import save_map_png, save_trajectory_png
+from alandr.sim.world import load_world
 
 
 def _yaw(q):
@@ -32,6 +39,19 @@ def main():
     period = float(rospy.get_param('~sample_period', 0.2))
     exit_when_written = bool(rospy.get_param('~exit_when_written', True))
     os.makedirs(out_dir, exist_ok=True)
+    world_path = rospy.get_param('~world', '')
+    world_file = None
+    if world_path:
+        try:
+            world_file = load_world(world_path)
+        except (OSError, ValueError) as e:
+            rospy.logerr('slam_recorder: ~world: %s', e)
+    map_dir = rospy.get_param('~map_dir', '')
+    map_name = rospy.get_param('~map_name', '') or (world_file.name if world_file is not None else 'map')
+    map_base = os.path.join(map_dir, map_name) if map_dir else ''
+    crop_margin = int(rospy.get_param('~map_crop_margin', 5))
+    occupied, free = int(rospy.get_param('~map_occupied', 65)), int(rospy.get_param('~map_free', 25))
+    saved_pub = rospy.Publisher('~map_saved', String, queue_size=1, latch=True)
     buf = tf2_ros.Buffer(rospy.Duration(120.0))
     tf2_ros.TransformListener(buf)
     lock = threading.Lock()
@@ -85,11 +105,43 @@ def main():
         if fetch:
             fetch_map(5.0)
         grid = state['grid']  # at shutdown (e.g. the simulator's duration ended): the last map fetched
-        if grid is not None:
+        if grid is None:
+            rospy.logerr('slam_recorder: no map was received from dynamic_map: map.png%s not written',
+                         ' and %s.yaml' % map_base if map_base else '')
+        else:
             import numpy as np
-            save_map_png(np.array(grid.data).reshape(grid.info.height, grid.info.width),
-                         os.path.join(out_dir, 'map.png'))
+            cells = np.array(grid.data, dtype=np.int8).reshape(grid.info.height, grid.info.width)
+            save_map_png(cells, os.path.join(out_dir, 'map.png'))
+            if map_base:
+                save_map_file(grid, cells)
         rospy.loginfo('slam_recorder: wrote map.png, trajectory.png, trajectory.csv to %s', out_dir)
+
+    def save_map_file(grid, cells):
+        o = grid.info.origin
+        origin = (o.position.x, o.position.y, _yaw(o.orientation))
+        if crop_margin >= 0:
+            cells, origin = crop_to_known(cells, grid.info.resolution, origin, crop_margin)
+        try:
+            path = save_map(cells, grid.info.resolution, origin, map_base, occupied, free)
+        except (OSError, ValueError) as e:
+            rospy.logerr('slam_recorder: cannot write the map %s.yaml: %s', map_base, e)
+            return
+        rospy.loginfo('slam_recorder: saved a %d x %d map at %.3f m/cell to %s (frame %s)', cells.shape[1],
+                      cells.shape[0], grid.info.resolution, path, grid.header.frame_id)
+        if world_file is not None:
+            try:  # world -> map is static (identity when slam_node starts at the known start pose)
+                tr = buf.lookup_transform(world, grid.header.frame_id, rospy.Time(0))
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
+                rospy.logwarn('slam_recorder: no tf %s -> %s, map quality not measured: %s', world,
+                              grid.header.frame_id, e)
+            else:
+                tx, ty, tyaw = tr.transform.translation.x, tr.transform.translation.y, _yaw(tr.transform.rotation)
+                c, s = math.cos(tyaw), math.sin(tyaw)
+                in_world = (tx + c * origin[0] - s * origin[1], ty + s * origin[0] + c * origin[1], tyaw + origin[2])
+                rospy.loginfo('slam_recorder: map against %s: %s', world_path,
+                              map_quality(world_file, cells, grid.info.resolution, in_world, occupied=occupied,
+                                          free=free))
+        saved_pub.publish(String(data=str(path)))
 
     rospy.Subscriber('ground_truth', Odometry, on_truth, queue_size=100)
     rospy.Subscriber(rospy.get_param('~done_topic', 'route_driver/done'), Bool, on_done, queue_size=1)

@@ -17,10 +17,9 @@ Example:
 """
 import argparse
 import math
-import pathlib
-
 import numpy as np
 
+from alandr.mapping.map_files import save_map
 from alandr.robot import load_robot
 from alandr.sim.world import load_world
 
@@ -72,20 +71,9 @@ def rasterize(world, resolution, height):
 
 
 def save_map_server(grid, origin, resolution, base):
-    """Writes BASE.pgm and BASE.yaml in map_saver's format; returns the YAML path."""
-    base = pathlib.Path(base)
-    pixels = np.full(grid.shape, 205, dtype=np.uint8)
-    pixels[grid == 0] = 254
-    pixels[grid == 100] = 0
-    pgm = base.with_suffix('.pgm')
-    with open(pgm, 'wb') as f:
-        header = b'P5\n# CREATOR: alandr map_from_world %.3f m/pix\n%d %d\n255\n'
-        f.write(header % (resolution, grid.shape[1], grid.shape[0]))
-        f.write(np.flipud(pixels).tobytes())
-    yaml_path = base.with_suffix('.yaml')
-    yaml_path.write_text(f'image: {pgm.name}\nresolution: {resolution:f}\norigin: [{origin[0]:f}, {origin[1]:f}, '
-                         '0.000000]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n\n')
-    return yaml_path
+    """Writes BASE.pgm and BASE.yaml in map_saver's format (alandr.mapping.map_files.save_map); returns the YAML
+    path."""
+    return save_map(grid, resolution, (origin[0], origin[1], 0.0), base, creator='alandr map_from_world')
 
 
 def main(argv=None):

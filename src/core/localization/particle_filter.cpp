@@ -5,10 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-#include <unordered_set>
 
 #include <Eigen/Eigenvalues>
 
+#include "alandr/localization/bin_table.h"
 #include "alandr/localization/resample.h"
 
 namespace alandr
@@ -154,8 +154,10 @@ int ParticleFilter::resample(std::mt19937& rng, const PoseSampler& random_pose)
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::vector<Particle> next;
   next.reserve(draws.size());
-  std::unordered_set<int64_t> bins;
+  BinTable bins(draws.size());
   int random_count = 0;
+  int limit = kldParticleLimit(0, kld);
+  size_t limit_bins = 0;
   for (int index : draws)
   {
     Particle p;
@@ -168,9 +170,14 @@ int ParticleFilter::resample(std::mt19937& rng, const PoseSampler& random_pose)
     {
       p.pose = particles_[static_cast<size_t>(index)].pose;
     }
-    bins.insert(poseBinKey(p.pose, kld.bin_size_xy, kld.bin_size_theta));
+    bins.insert(poseBinKey(p.pose, kld.bin_size_xy, kld.bin_size_theta), 0);
     next.push_back(p);
-    if (static_cast<int>(next.size()) >= kldParticleLimit(static_cast<int>(bins.size()), kld))
+    if (bins.size() != limit_bins)  // the bound changes only with the number of occupied bins
+    {
+      limit_bins = bins.size();
+      limit = kldParticleLimit(static_cast<int>(limit_bins), kld);
+    }
+    if (static_cast<int>(next.size()) >= limit)
     {
       break;
     }
