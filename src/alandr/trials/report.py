@@ -1,0 +1,106 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""report.md of a trial run: the report's Table 1, the run's figures, per-state times, the failures, a table of the
+trials (one row each) and their per-state times, and links to the Figures 17-20 plots.
+
+The input is the dict summarize() returns (what results.json holds).
+"""
+import math
+
+STATE_ORDER = ('Initialise', 'SearchBlock', 'TravelToBlock', 'ReorientAtBlock', 'Grasp', 'LocateBlock',
+               'TravelToDropoff', 'ReorientAtDropoff', 'Release')
+
+
+def _num(value, fmt='.1f', none='–'):
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return none
+    return format(value, fmt)
+
+
+def _pose(p):
+    return '–' if not p else f'({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f})'
+
+
+def _cell(text):
+    return str(text).replace('|', '\\|').replace('\n', ' ')
+
+
+def _states(summary):
+    seen = set(summary.get('state_median_s') or {})
+    for t in summary.get('per_trial', []):
+        seen.update(t.get('state_durations') or {})
+    return [s for s in STATE_ORDER if s in seen] + sorted(seen - set(STATE_ORDER))
+
+
+def render_report(summary, plots=()):
+    """Markdown text. plots: file names (relative to the report) of the Figures 17-20 PNGs.
+
+    >>> from alandr.trials.results import TrialRecord, summarize
+    >>> text = render_report(summarize([TrialRecord(1, True, sim_s=200.0, wall_s=70.0)], meta={'world': 'w'}))
+    >>> '| 1 | 1 | 100.0 |' in text
+    True
+    """
+    n, ok = summary.get('trials', 0), summary.get('successes', 0)
+    rate = summary.get('success_rate')
+    lines = ['# Delivery trials', '']
+    meta = [(k, summary[k]) for k in ('world', 'mode', 'rate', 'jobs', 'first_seed', 'planned', 'started_utc',
+                                      'updated_utc') if k in summary]
+    if meta:
+        lines += [', '.join(f'{k} `{v}`' for k, v in meta), '']
+    if not summary.get('complete', True):
+        lines += [f'**Incomplete run: {n} of {summary.get("planned")} trials finished.**', '']
+    lines += ['**Table 1: Results for full task attempts.** A successful trial requires the robot to move to the '
+              'block, pick it up, move to the deposit location, and drop it off; judged from ground truth (the block '
+              'at rest on the table top within the drop-off tolerance). Robot start and block are drawn from the '
+              "world's regions with the trial's seed; paths are planned on the SLAM map.", '',
+              '| Number of Trials | Number of Successes | Percent Success |', '| ---: | ---: | ---: |',
+              f'| {n} | {ok} | {_num(100.0 * rate if rate is not None else None)} |',
+              '', 'The 2019 report: 30 trials, 30 successes, 100 % (hand-made paths, no SLAM in the loop).', '']
+    lines += ['## Figures', '', '| figure | value |', '| --- | ---: |',
+              f'| median sim time per delivery (all / successes) | {_num(summary.get("median_sim_s"))} s / '
+              f'{_num(summary.get("median_sim_s_successes"))} s |',
+              f'| median wall time per delivery (all / successes) | {_num(summary.get("median_wall_s"))} s / '
+              f'{_num(summary.get("median_wall_s_successes"))} s |',
+              f'| longest delivery (sim) | {_num(summary.get("max_sim_s"))} s |',
+              f'| collision-free trials | {summary.get("collision_free_trials", "–")} of {n} |',
+              f'| tracking error, mean of the trial means | {_num(summary.get("mean_tracking_error_m"), ".3f")} m |',
+              f'| tracking error, largest | {_num(summary.get("max_tracking_error_m"), ".3f")} m |',
+              f'| slowest state (median) | {summary.get("slowest_state") or "–"} |', '']
+    states = _states(summary)
+    if states:
+        med, mean = summary.get('state_median_s') or {}, summary.get('state_mean_s') or {}
+        lines += ['## Time per state (s of sim time, all visits of a trial)', '', '| state | median | mean |',
+                  '| --- | ---: | ---: |']
+        lines += [f'| {s} | {_num(med.get(s))} | {_num(mean.get(s))} |' for s in states]
+        lines.append('')
+    failures = summary.get('failures') or []
+    lines += ['## Failures', '']
+    groups = summary.get('failure_groups') or []
+    if groups:
+        lines += ['| kind | count | seeds |', '| --- | ---: | --- |']
+        lines += [f'| {_cell(g["kind"])} | {g["count"]} | {", ".join(str(s) for s in g["seeds"])} |' for g in groups]
+        lines.append('')
+    if failures:
+        lines += ['| seed | reason |', '| ---: | --- |']
+        lines += [f'| {f["seed"]} | {_cell(f["reason"])} |' for f in failures]
+    else:
+        lines.append('None.')
+    lines += ['', '## Trials', '',
+              '| seed | success | reason | sim s | wall s | collisions | block to drop-off m | tracking mean m | '
+              'tracking max m | start (x, y, yaw) | block (x, y, yaw) |',
+              '| ---: | :---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |']
+    for t in summary.get('per_trial', []):
+        lines.append(f'| {t["seed"]} | {"yes" if t["success"] else "**no**"} | {_cell(t.get("reason") or "")} | '
+                     f'{_num(t.get("sim_s"))} | {_num(t.get("wall_s"))} | {_num(t.get("collisions"), "d")} | '
+                     f'{_num(t.get("block_distance_m"), ".3f")} | {_num(t.get("tracking_mean_m"), ".3f")} | '
+                     f'{_num(t.get("tracking_max_m"), ".3f")} | {_pose(t.get("start"))} | {_pose(t.get("block"))} |')
+    if states and summary.get('per_trial'):
+        lines += ['', '## Time per state and trial (s of sim time)', '',
+                  '| seed | ' + ' | '.join(states) + ' |', '| ---: |' + ' ---: |' * len(states)]
+        for t in summary['per_trial']:
+            d = t.get('state_durations') or {}
+            lines.append(f'| {t["seed"]} | ' + ' | '.join(_num(d.get(s)) for s in states) + ' |')
+    if plots:
+        lines += ['', '## Figures 17-20 (tracking of two trials)', '']
+        lines += [f'![{p}]({p})' for p in plots]
+    lines.append('')
+    return '\n'.join(lines)

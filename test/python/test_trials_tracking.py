@@ -1,0 +1,66 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""alandr.trials.tracking: cross-track error of ground-truth samples against the followed paths, per leg."""
+import math
+
+import numpy as np
+import pytest
+
+from alandr.trials.tracking import TO_BLOCK, TO_DROPOFF, TrialTracking, leg_of_state, read_tracking_csv
+
+
+def _two_legs():
+    t = TrialTracking()
+    t.add(0.0, (0.0, 0.0, 0.0))                         # before any path: ignored
+    t.start([(0.0, 0.0), (2.0, 0.0)], 'TravelToBlock', 1.0)
+    for k in range(11):                                 # 0.05 m left of an x-axis path, heading along it
+        t.add(1.0 + k, (0.2 * k, 0.05, 0.0))
+    t.stop()
+    t.add(20.0, (5.0, 5.0, 0.0))                        # between paths: ignored
+    t.start([(2.0, 0.0), (2.0, 2.0)], 'TravelToDropoff', 30.0)
+    for k in range(5):                                  # 0.1 m beside a y-axis path, heading 0.2 rad off it
+        t.add(30.0 + k, (2.1, 0.5 * k, math.pi / 2 + 0.2))
+    return t
+
+
+def test_errors_are_distances_to_each_segments_path():
+    t = _two_legs()
+    s = t.summary()
+    assert s['samples'] == 16
+    assert s['mean_m'] == pytest.approx((11 * 0.05 + 5 * 0.1) / 16, abs=1e-9)
+    assert s['max_m'] == pytest.approx(0.1, abs=1e-9)
+    legs = t.leg_summaries()
+    assert set(legs) == {TO_BLOCK, TO_DROPOFF}
+    assert legs[TO_BLOCK]['mean_m'] == pytest.approx(0.05, abs=1e-9)
+    assert legs[TO_DROPOFF]['max_m'] == pytest.approx(0.1, abs=1e-9)
+    orientation = [r['orientation_error'] for r in t.rows() if r['leg'] == TO_DROPOFF]
+    assert np.allclose(orientation, 0.2, atol=1e-9)
+
+
+def test_no_samples_gives_nan_and_empty_paths_are_ignored():
+    t = TrialTracking()
+    t.start([], 'TravelToBlock', 0.0)
+    t.add(1.0, (0.0, 0.0, 0.0))
+    s = t.summary()
+    assert s['samples'] == 0 and math.isnan(s['mean_m'])
+    assert t.leg_summaries() == {}
+
+
+def test_leg_of_state():
+    assert [leg_of_state(s) for s in ('Initialise', 'Grasp', 'ReorientAtDropoff', 'Release', 'Failed')] == [
+        TO_BLOCK, TO_BLOCK, TO_DROPOFF, TO_DROPOFF, 'other']
+
+
+def test_csv_round_trip(tmp_path):
+    t = _two_legs()
+    path = tmp_path / 'seed_1.csv'
+    t.write_csv(path)
+    t.write_paths(tmp_path / 'seed_1_paths.csv')
+    d = read_tracking_csv(path)
+    assert len(d['time']) == 16
+    assert d['leg'][:11] == [TO_BLOCK] * 11 and d['leg'][11:] == [TO_DROPOFF] * 5
+    assert np.allclose(d['position_error'][:11], 0.05, atol=1e-5)
+    assert list(np.unique(d['segment'])) == [0, 1]
+    assert (tmp_path / 'seed_1_paths.csv').read_text().count('\n') == 1 + 4
+    (tmp_path / 'bad.csv').write_text('time,x\n1,2\n')
+    with pytest.raises(ValueError, match='bad.csv.*missing'):
+        read_tracking_csv(tmp_path / 'bad.csv')
