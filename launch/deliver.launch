@@ -6,7 +6,8 @@
      roslaunch alandr deliver.launch [world:=FILE] [seed:=N] [mode:=slam|amcl] [rate:=R] [gui:=false]
                                      [record:=false] [bag:=FILE] [result_file:=FILE.json]
                                      [start_x:=X start_y:=Y start_yaw:=YAW]
-                                     [controller:=pd|pursuit] [auto_start:=true] -->
+                                     [controller:=pd|pursuit] [auto_start:=true] [log_dir:=DIR]
+     log_dir: follower_node's tracking CSVs go there. -->
 <launch>
   <arg name="world" default="$(find alandr)/worlds/scene1.yaml"/>
   <arg name="seed" default="0"/>
@@ -21,6 +22,7 @@
   <arg name="controller" default="pd"/>
   <arg name="bag" default=""/>
   <arg name="result_file" default=""/>
+  <arg name="log_dir" default=""/>
 
   <include file="$(find alandr)/launch/navigate.launch">
     <arg name="world" value="$(arg world)"/>
@@ -32,6 +34,7 @@
     <arg name="start_yaw" value="$(arg start_yaw)"/>
     <arg name="controller" value="$(arg controller)"/>
     <arg name="gui" value="$(arg gui)"/>
+    <arg name="log_dir" value="$(arg log_dir)"/>
   </include>
 
   <node name="arm_node" pkg="alandr" type="arm_node" output="screen">
