@@ -607,11 +607,6 @@ class Worker:
                         left(), 'stack: sim/reset and sim/get_block_pose')
         self.wait_until(lambda: self.initialpose.get_num_connections() > 0, 1e9, left(),
                         'stack: a subscriber of initialpose (SLAM or the localiser)')
-        # slam_node resets itself to the launch's start pose about 10 s after start-up (config/task.yaml): relocalise
-        # only after that, or the reset would undo ours
-        min_start = float(rospy.get_param('/task_node/min_start_time_s', 15.0))
-        self.wait_until(lambda: rospy.get_time() >= min_start + 1.0, 1e9, left(),
-                        f'stack: sim time {min_start + 1.0:.0f} s')
         print(f'worker: stack ready at sim time {rospy.get_time():.1f} s', flush=True)
 
     @staticmethod
