@@ -7,7 +7,8 @@ import pytest
 
 MODULES = ['alandr.planning.costmap', 'alandr.planning.astar', 'alandr.planning.polyline', 'alandr.planning.docking',
            'alandr.control.path_controller', 'alandr.control.pd_follower', 'alandr.control.pursuit_follower',
-           'alandr.control.safety', 'alandr.control.progress', 'alandr.control.tracking_log']
+           'alandr.control.safety', 'alandr.control.progress', 'alandr.control.tracking_log',
+           'alandr.control.driven_path']
 
 
 @pytest.mark.parametrize('name', MODULES)

@@ -7,6 +7,8 @@ Action server: follow_path (alandr/FollowPath, action/FollowPath.action)
   result: success, reason ('reached', 'preempted', 'empty path', 'no pose: ...', 'no progress ...: blocked by ...')
 Subscribes: scan (sensor_msgs/LaserScan) for the safety stop
 Publishes: cmd_vel (geometry_msgs/Twist) at ~control_rate_hz while a goal runs (zero when it ends)
+  driven_path (nav_msgs/Path, latched, ~global_frame): the robot's estimated poses every 0.05 m or 0.2 rad, sampled
+  at ~driven_path_rate_hz whether a goal runs or not (alandr.control.driven_path; a jump > 0.5 m starts anew)
 tf: the robot pose is the latest ~global_frame -> ~odom_frame (SLAM's correction, ~10 Hz) composed with the latest
   ~odom_frame -> ~robot_frame (odometry, 50 Hz), so it does not lag to the last scan; never ground truth. The odom
   pose also goes to the law (the PD's d(theta_e)/dt from the odometry's motion, not from SLAM's jumps).
@@ -24,9 +26,11 @@ import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Twist
+from nav_msgs.msg import Path
 from sensor_msgs.msg import LaserScan
 
 from alandr.control import safety
+from alandr.control.driven_path import DrivenPath
 from alandr.control.path_controller import FollowerParams, make_controller
 from alandr.control.progress import ProgressMonitor
 from alandr.control.tracking_log import TrackingLog
@@ -44,6 +48,7 @@ class FollowerNodeParams:
     tf_timeout_s: float = 0.5
     scan_timeout_s: float = 1.0
     odom_frame: str = 'odom'
+    driven_path_rate_hz: float = 2.0   # 0 = no driven_path
 
 
 class FollowerNode:
@@ -65,6 +70,10 @@ class FollowerNode:
         self.server = actionlib.SimpleActionServer('follow_path', FollowPathAction, execute_cb=self.execute,
                                                    auto_start=False)
         self.server.start()
+        self.driven = DrivenPath()
+        self.driven_pub = rospy.Publisher('driven_path', Path, queue_size=1, latch=True)
+        if self.p.driven_path_rate_hz > 0:
+            rospy.Timer(rospy.Duration(1.0 / self.p.driven_path_rate_hz), self.on_driven_timer)
         rospy.loginfo('follower_node: controller %s, following in %s', self.params.controller, self.p.global_frame)
 
     def on_scan(self, msg):
@@ -78,6 +87,16 @@ class FollowerNode:
             return odom_pose, odom_pose
         correction = nav_common.planar_transform(self.buffer, self.p.global_frame, self.p.odom_frame, 0.05)
         return nav_common.compose(correction, *odom_pose), odom_pose
+
+    def on_driven_timer(self, _event):
+        try:
+            pose, _ = self.poses()
+        except nav_common.PoseUnavailable:
+            return
+        if self.driven.add(*pose):
+            poses = list(self.driven.poses)
+            self.driven_pub.publish(nav_common.path_message([p[:2] for p in poses], self.p.global_frame,
+                                                            rospy.Time.now(), headings=[p[2] for p in poses]))
 
     # Helpers -----------------------------------------------------------------------------------------------------
     def stop(self):
