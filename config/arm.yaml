@@ -12,3 +12,7 @@ descend_speed_scale: 0.25   # straight-line descents and lifts
 press: 0.002                # m the cup goes below the expected top face
 suction_timeout: 1.0        # s for the suction sensor to confirm a grasp or a release
 place_clearance: 0.01       # m, block bottom above the place point at release
+
+# SURVEY goals (oblique look)
+survey_radius: 0.2          # m, camera out from joint 1's axis towards the aim point
+survey_height: 0.4          # m, camera above the UR3 base (0.64 m above the floor)

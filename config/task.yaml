@@ -15,3 +15,9 @@ grasp_attempts: 3
 footprint_margin_m: 0.03     # m, approach poses this clear of mapped obstacles (known free cells)
 search_step_m: 0.15          # m, LOOK grid spacing when no blob is seen
 search_rings: 1
+
+# SurveyBlock (TaskNodeParams.survey, alandr.task.survey.SurveyParams as ~survey_<field>)
+survey: true                 # oblique camera looks from outside the block region before any approach to it
+survey_region_margin_m: 0.10 # m, survey stops keep the robot this clear of the block region
+survey_min_area_px: 60.0     # block top face must cover this many px where a look counts as seeing it
+place_steps: 4               # Release: the drop-off point first, then 4 steps towards the shifted place point

@@ -142,3 +142,22 @@ def test_joint_goals_outside_the_limits_are_refused(planner):
     assert seq.move_joints([0, 0, 0]).reason == 'invalid goal'
     assert port.executed == []
     assert seq.move_joints([0.3, -0.2, 0.5, 0, 0, 0]).success
+
+
+@pytest.mark.parametrize('point', [(1.0, 0.0), (0.8, 0.5), (0.9, -0.45)])
+def test_survey_puts_the_camera_high_and_aims_it_at_the_point(planner, point):
+    """SURVEY: camera 0.4 m above the UR3 base (0.64 m above the floor), 0.2 m out towards the point, its optical
+    axis through the block's top face at the point (within 1 mm of the ray)."""
+    port = FakePort(planner)
+    out = ArmSequencer(planner, port).survey(point)
+    assert out.success, out.message
+    assert port.phases == ['survey']
+    T_cam = planner.model.camera_pose(port.q)
+    T_ur3 = planner.base_to_ur3_matrix()
+    cam = (T_ur3 @ T_cam)[:3, :]                               # in base_link
+    assert cam[2, 3] == pytest.approx(0.64, abs=1e-3)
+    top = np.array([point[0], point[1], planner.params.block_size_m])
+    ray = top - cam[:, 3]
+    miss = np.linalg.norm(np.cross(cam[:, 2], ray))             # distance of the top face from the optical axis
+    assert miss < 1e-3 and float(cam[:, 2] @ ray) > 0
+    assert abs(float(cam[2, 0])) < 1e-3                       # image x horizontal: no roll

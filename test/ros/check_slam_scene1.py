@@ -6,7 +6,7 @@ While the route driver drives the robot (start pose with non-zero yaw), every ~s
 SLAM pose composed through tf world -> map -> odom -> base_link at the same stamp is compared with ground truth;
 at the end the route must be at least ~min_route_m long, the pose error at most ~max_position_error (m) and
 ~max_yaw_error_deg, and at least ~min_surface_fraction of the occupied cells of /dynamic_map must lie within
-~surface_cells cells of a wall or obstacle surface of ~world (computed from the world file with alandr.sim.world).
+~surface_cells cells of a wall or obstacle surface of ~world (alandr.mapping.map_files.surface_distance).
 """
 import math
 import sys
@@ -21,30 +21,12 @@ from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetMap
 from std_msgs.msg import Bool
 
-from alandr.sim.world import Box, Cylinder, load_world
+from alandr.mapping.map_files import surface_distance
+from alandr.sim.world import load_world
 
 
 def yaw_of(q):
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def surface_distance(world, xs, ys):
-    """Distance (m) from each point to the nearest wall face or obstacle outline of the world."""
-    x0, y0, x1, y1 = world.bounds
-    d = np.minimum.reduce([np.abs(xs - x0), np.abs(xs - x1), np.abs(ys - y0), np.abs(ys - y1)])
-    for o in world.obstacles + [world.table]:
-        if isinstance(o, Cylinder):
-            d = np.minimum(d, np.abs(np.hypot(xs - o.x, ys - o.y) - o.radius))
-        elif isinstance(o, Box):
-            c, s = math.cos(o.yaw), math.sin(o.yaw)
-            lx = c * (xs - o.x) + s * (ys - o.y)
-            ly = -s * (xs - o.x) + c * (ys - o.y)
-            hx, hy = o.size[0] / 2.0, o.size[1] / 2.0
-            qx, qy = np.abs(lx) - hx, np.abs(ly) - hy
-            outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-            inside = np.minimum(np.maximum(qx, qy), 0.0)
-            d = np.minimum(d, np.abs(outside + inside))
-    return d
 
 
 class SlamScene1(unittest.TestCase):

@@ -233,7 +233,8 @@ class GraspPlanner:
         >>> from alandr.robot import load_robot
         >>> g = GraspPlanner(load_ur3(), load_robot())
         >>> T_tool, T_cam = g.survey_camera_pose((0.9, 0.0, -0.19))
-        >>> [round(float(v), 3) for v in T_cam[:3, 3]], round(float(T_cam[2, 2]), 2), g.solver.solve(T_tool, g.model.home).success
+        >>> ok = g.solver.solve(T_tool, g.model.home).success
+        >>> [round(float(v), 3) for v in T_cam[:3, 3]], round(float(T_cam[2, 2]), 2), ok
         ([0.2, 0.0, 0.4], -0.64, True)
         """
         aim = np.asarray(aim_ur3, dtype=float)

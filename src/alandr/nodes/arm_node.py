@@ -39,6 +39,7 @@ from alandr.robot import load_robot
 from alandr.srv import LocateBlob
 
 BASE_FRAME, UR3_FRAME = 'base_link', 'ur3_base_link'
+SURVEY = getattr(ArmGoal, 'SURVEY', 6)     # Arm.action's SURVEY (messages generated before it lack the constant)
 # ~param name -> SequenceParams field
 SEQUENCE_PARAMS = {'dt': 'dt_s', 'speed_scale': 'speed_scale', 'descend_speed_scale': 'descend_speed_scale',
                    'press': 'press_m', 'suction_timeout': 'suction_timeout_s', 'place_clearance': 'place_clearance_m',
@@ -207,12 +208,12 @@ class ArmNode:
                 return Outcome(False, INVALID, f'pose orientation is not a unit quaternion: {o}')
             T = self._transform(UR3_FRAME, goal.pose.header.frame_id) @ _matrix(tr)
             return self.sequencer.move_pose(T)
-        if goal.type in (ArmGoal.LOOK, ArmGoal.PICK, ArmGoal.PLACE, ArmGoal.SURVEY):
+        if goal.type in (ArmGoal.LOOK, ArmGoal.PICK, ArmGoal.PLACE, SURVEY):
             pt = goal.point.point
             point = (self._transform(BASE_FRAME, goal.point.header.frame_id) @ [pt.x, pt.y, pt.z, 1.0])[:3]
             if goal.type == ArmGoal.LOOK:
                 return self.sequencer.look(point)
-            if goal.type == ArmGoal.SURVEY:
+            if goal.type == SURVEY:
                 return self.sequencer.survey(point)
             if goal.type == ArmGoal.PICK:
                 return self.sequencer.pick(point)

@@ -50,6 +50,7 @@ from alandr.task.delivery import BLOCKED, NO_BLOB, UNREACHABLE, DeliveryParams, 
 from alandr.task.machine import Context, StateFailure
 from alandr.task.priors import burn_priors
 from alandr.task.search import search_points
+from alandr.task.survey import SurveyParams, plan_survey
 
 
 @dataclasses.dataclass
@@ -68,6 +69,9 @@ class TaskNodeParams:
     table_grow_m: float = 0.05         # the table prior is this much larger than the world file's box
     place_shift_m: float = 0.08        # the block is put this much nearer the table's edge than the drop-off point
     place_inset_m: float = 0.07        # ... but its centre at least this far inside the edge
+    place_steps: int = 4               # Release tries the drop-off point first, then points on the way to the
+    # shifted one in place_steps steps (the arm refuses an unreachable place point before any motion)
+    survey: bool = True                # SurveyBlock: oblique looks from outside the block region first
     dock_checks: int = 12              # candidates per map pass checked for a docking plan before giving up
     view_before_place: bool = False    # viewpoints also before a drop-off approach over unknown cells
     server_silence_s: float = 60.0     # sim s without server status = gone (a dead one's connection drops at once)
@@ -451,12 +455,114 @@ class RosPorts:
                              f'({len(self.looked)} looks)')
 
     def place(self, target_xy, timeout_s):
-        result, why = self._arm(ArmGoal.PLACE, (target_xy[0], target_xy[1], self.world.table.top), timeout_s)
-        if result is None:
-            return Result(False, why)
-        if result.success:
-            return Result(True)
-        return Result(False, result.reason + (f': {result.message}' if result.message else ''))
+        """PLACE at the world's drop-off point itself if the arm reaches it from where the base stands, else at the
+        first reachable point on the way to target_xy (the shifted place point the approach was chosen for)."""
+        deadline = rospy.get_time() + timeout_s
+        d = (self.world.dropoff.x, self.world.dropoff.y)
+        n = max(0, int(self.p.place_steps))
+        points = [(d[0] + k / max(n, 1) * (target_xy[0] - d[0]), d[1] + k / max(n, 1) * (target_xy[1] - d[1]))
+                  for k in range(n + 1)] if n else [tuple(target_xy)]
+        reason = 'no place point'
+        for point in points:
+            result, why = self._arm(ArmGoal.PLACE, (point[0], point[1], self.world.table.top),
+                                    max(1.0, deadline - rospy.get_time()))
+            if result is None:
+                return Result(False, why)
+            if result.success:
+                rospy.loginfo(f'task_node: placed at ({point[0]:.3f}, {point[1]:.3f}), '
+                              f'{math.hypot(point[0] - d[0], point[1] - d[1]):.3f} m from the drop-off point')
+                return Result(True)
+            reason = result.reason + (f': {result.message}' if result.message else '')
+            if not result.reason.startswith(UNREACHABLE):
+                break
+        return Result(False, reason)
+
+    def _survey_look(self, aim, timeout_s):
+        """The oblique survey look at the floor point aim (world) from where the base stands: the tool pose of
+        GraspPlanner.survey_camera_pose as an Arm POSE goal in ur3_base_link (the same look as Arm SURVEY)."""
+        from alandr.sim.simulator import rotation_to_quaternion
+        planner, sp = self.node.grasp_planner, self.node.survey_params
+        aim_ur3 = planner.world_to_ur3((aim[0], aim[1], planner.params.block_size_m), self.robot_pose_world())
+        try:
+            T_tool, _ = planner.survey_camera_pose(aim_ur3, sp.camera_radius_m, sp.camera_height_m)
+        except ValueError as err:
+            rospy.logwarn(f'task_node: {err}')
+            return None
+        goal = ArmGoal(type=ArmGoal.POSE, timeout=max(1.0, timeout_s))
+        goal.pose.header.frame_id = 'ur3_base_link'
+        p, o = goal.pose.pose.position, goal.pose.pose.orientation
+        p.x, p.y, p.z = (float(v) for v in T_tool[:3, 3])
+        o.x, o.y, o.z, o.w = (float(v) for v in rotation_to_quaternion(T_tool[:3, :3]))
+        state, result = self._wait(self.node.arm, goal, timeout_s + 5.0, 'arm')
+        return result if state is not None else None
+
+    def survey_block(self, timeout_s):
+        """SurveyBlock: drive to survey stops outside the block region (alandr.task.survey, nearest first), SURVEY
+        looks from each, blob/locate after each look; the first block seen inside the region (grown by 0.1 m).
+        The arm goes back to its transit configuration before the base drives on."""
+        if self.block_xy is not None:
+            return Result(False, 'skipped: the goal gives the block position')
+        if not self.p.survey:
+            return Result(False, 'skipped: ~survey is false')
+        deadline = rospy.get_time() + timeout_s
+        from alandr.planning.docking import footprint_collides, robot_rectangles
+        r = self.world.block_region
+        region = ((r.x[0], r.x[1]), (r.y[0], r.y[1]))
+        grid, resolution, origin, frame = self._grid()
+        costmap = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=True))
+        rects = robot_rectangles(self.node.robot)
+
+        def free(pose):
+            return not footprint_collides(costmap, nav_common.compose(frame, pose[0], pose[1], pose[2]), rects,
+                                          margin=self.p.footprint_margin_m)
+
+        robot = self.robot_pose_world()
+        plan = plan_survey(self.node.grasp_planner, region, robot[:2], free, self.node.survey_params)
+        rospy.loginfo(f'task_node: survey of the block region from {len(plan.stops)} stops '
+                      f'({plan.uncovered} of {plan.grid} grid points unseen)')
+        grow = 0.1
+        try:
+            for stop in plan.stops:
+                self._check()
+                if deadline - rospy.get_time() < 10.0:
+                    break
+                x, y, yaw = stop.pose
+                self.node.show(target=stop.aims[0], pose=stop.pose)
+                drive = self._navigate(x, y, yaw, False, deadline - rospy.get_time() - 5.0)
+                if not drive.ok:
+                    rospy.logwarn(f'task_node: survey stop ({x:.2f}, {y:.2f}) not reached: {drive.reason}')
+                    if drive.reason.startswith('navigate: timeout'):
+                        break
+                    continue
+                for aim in stop.aims:
+                    left = deadline - rospy.get_time()
+                    if left <= 5.0:
+                        break
+                    result = self._survey_look(aim, left - 2.0)
+                    if result is None or not result.success:
+                        rospy.logwarn(f'task_node: survey look at ({aim[0]:.2f}, {aim[1]:.2f}) failed: '
+                                      f'{getattr(result, "reason", "")} {getattr(result, "message", "")}')
+                        continue
+                    try:
+                        answer = self.node.locate(timeout=2.0)
+                    except rospy.ServiceException as err:
+                        rospy.logwarn(f'task_node: blob/locate: {err}')
+                        continue
+                    if not answer.found:
+                        continue
+                    found = self._located_world(answer.point)
+                    if found is None or not (r.x[0] - grow <= found[0] <= r.x[1] + grow
+                                             and r.y[0] - grow <= found[1] <= r.y[1] + grow):
+                        rospy.logwarn(f'task_node: survey blob outside the block region: {found}')
+                        continue
+                    rospy.loginfo(f'task_node: survey saw the block at ({found[0]:.3f}, {found[1]:.3f})')
+                    self.node.last_block = found
+                    return Result(True, '', found)
+            return Result(False, f'{NO_BLOB}: the survey ({len(plan.stops)} stops) did not see the block')
+        finally:
+            goal = ArmGoal(type=ArmGoal.JOINTS, joints=[float(q) for q in self.node.grasp_planner.model.transit],
+                           timeout=30.0)
+            self._wait(self.node.arm, goal, 35.0, 'arm')
 
 
 class TaskNode:
@@ -464,6 +570,7 @@ class TaskNode:
         self.params = nav_common.read_params(TaskNodeParams())
         self.delivery_params = nav_common.read_params(DeliveryParams())
         self.approach_params = nav_common.read_params(approach_core.ApproachParams())
+        self.survey_params = nav_common.read_params(SurveyParams(), prefix='survey_')
         self.robot = load_robot()
         self.grasp_planner = GraspPlanner(load_ur3(), self.robot)
         self.map_msg, self.suction, self.last_block = None, False, None

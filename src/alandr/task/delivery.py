@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The delivery mission: Initialise -> TravelToBlock -> ReorientAtBlock -> Grasp -> TravelToDropoff
+"""The delivery mission: Initialise [-> SurveyBlock] -> TravelToBlock -> ReorientAtBlock -> Grasp -> TravelToDropoff
 -> ReorientAtDropoff -> Release -> Done, or Failed(reason). Grasp -> SearchBlock -> TravelToBlock when the camera
-saw no block around the expected point; LocateBlock when the block was dropped.
+saw no block around the expected point; LocateBlock when the block was dropped. When the ports offer
+`survey_block`, Initialise goes to SurveyBlock first: oblique camera looks over the block region from base poses
+outside it (the lidar cannot see the block, so the base keeps off the region until the camera has found it); a
+block seen there is approached directly, else TravelToBlock goes to the region's centre as before.
 
 The states hold the decisions (what to retry, when to move the base, when to give up); the mechanics come from an
 injected `ports` object (the task node wraps actionlib clients and tf; tests pass fakes). Every port call receives
@@ -27,6 +30,8 @@ Ports used (all times in seconds, points and poses in the `world` frame as (x, y
   search_block(timeout_s) -> Result                    value = block (x, y), looking over the whole block region
                                                        from other base poses; reason 'no blob' if not seen
   place(target_xy, timeout_s) -> Result
+  survey_block(timeout_s) -> Result  (optional)      value = block (x, y) seen from survey stops outside the
+                                                       block region; not ok ('no blob', 'skipped') = not found
 """
 import dataclasses
 from typing import Any
@@ -61,6 +66,7 @@ class DeliveryParams:
     grasp_attempts: int = 3             # pick tries per visit of Grasp (look again, retry suction)
     grasp_visits: int = 3               # Grasp may be re-entered after moving the base or a dropped block
     search_timeout_s: float = 400.0     # SearchBlock: looking over the block region from other base poses
+    survey_timeout_s: float = 240.0     # SurveyBlock: oblique looks from outside the block region
 
 
 class Initialise(State):
@@ -200,6 +206,24 @@ class SearchBlock(State):
         return 'found'
 
 
+class SurveyBlock(State):
+    """Oblique camera looks over the block region from outside it; the block, if seen, becomes the pick target."""
+
+    outcomes = ('found', 'not_found')
+
+    def __init__(self, ports, params):
+        super().__init__('SurveyBlock', params.survey_timeout_s)
+        self.ports = ports
+
+    def execute(self, ctx):
+        found = self.ports.survey_block(ctx.remaining())
+        if found.ok and found.value is not None:
+            ctx.blackboard['block_xy'] = tuple(found.value)
+            return 'found'
+        ctx.reason = found.reason
+        return 'not_found'
+
+
 class Release(State):
     outcomes = ('released',)
 
@@ -230,8 +254,11 @@ def build_delivery(ports, params=None, on_transition=None):
               LocateBlock(ports, params),
               SearchBlock(ports, params),
               Release(ports, params)]
+    survey = hasattr(ports, 'survey_block')
+    if survey:
+        states.append(SurveyBlock(ports, params))
     transitions = {
-        ('Initialise', 'ready'): 'TravelToBlock',
+        ('Initialise', 'ready'): 'SurveyBlock' if survey else 'TravelToBlock',
         ('TravelToBlock', 'arrived'): 'ReorientAtBlock',
         ('TravelToBlock', 'replan'): 'TravelToBlock',
         ('ReorientAtBlock', 'done'): 'Grasp',
@@ -246,6 +273,9 @@ def build_delivery(ports, params=None, on_transition=None):
         ('ReorientAtDropoff', 'done'): 'Release',
         ('Release', 'released'): DONE,
     }
+    if survey:
+        transitions[('SurveyBlock', 'found')] = 'TravelToBlock'
+        transitions[('SurveyBlock', 'not_found')] = 'TravelToBlock'
     return StateMachine(states, transitions, 'Initialise', on_transition)
 
 
