@@ -103,7 +103,8 @@ class RecordReplay(unittest.TestCase):
         save_map_server(live, self.out / 'live_map')
         self.recorder.send_signal(signal.SIGINT)
         self.recorder.wait(timeout=30)
-        self.assertTrue(self.bag.is_file(), f'rosbag record did not close {self.bag}')
+        # the rosbag script exits at once; its record child renames BAG.active to BAG once it has closed the bag
+        wait_for(self.bag.is_file, f'rosbag record to close {self.bag}', 30.0, 0.1)
         self.assertGreaterEqual(driven, self.min_drive, f'the robot drove only {driven:.2f} m')
 
         tools = pathlib.Path(rospkg.RosPack().get_path('alandr')) / 'tools' / 'with_free_master.sh'
