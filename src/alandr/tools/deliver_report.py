@@ -21,7 +21,6 @@ import json
 import os
 import pathlib
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -31,6 +30,7 @@ import numpy as np
 from alandr.robot import load_robot
 from alandr.sim.world import PACKAGE
 from alandr.tools.render_bag import read_bag, render_bag
+from alandr.tools.run_trials import free_port
 
 RVIZ_CONFIG = PACKAGE / 'config' / 'alandr.rviz'
 URDF = PACKAGE / 'urdf' / 'alandr.urdf'
@@ -69,14 +69,6 @@ def summary_from(result, bag_summary, images):
     out['bag'] = bag_summary
     out['images'] = list(images)
     return out
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(('127.0.0.1', 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def _stop(proc, sig=signal.SIGINT, timeout=10.0):
