@@ -26,6 +26,8 @@ from typing import Tuple
 import numpy as np
 import yaml
 
+from alandr.mapping import map_files
+
 UNKNOWN, FREE, OCCUPIED = -1, 0, 100
 
 
@@ -126,11 +128,7 @@ def compare_maps(reference, other):
 
 def map_image(grid):
     """The map_server picture as uint8 (first row = highest y): 254 free, 0 occupied, 205 unknown."""
-    t = grid.trinary()
-    img = np.full(t.shape, 205, dtype=np.uint8)
-    img[t == FREE] = 254
-    img[t == OCCUPIED] = 0
-    return img[::-1]
+    return map_files.map_to_image(grid.data)
 
 
 def save_map_server(grid, stem):
