@@ -2,6 +2,7 @@
 add_library(alandr_slam
   ${PROJECT_SOURCE_DIR}/src/core/occupancy_grid.cpp
   ${PROJECT_SOURCE_DIR}/src/core/scan_matcher.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/scan_sampling.cpp
   ${PROJECT_SOURCE_DIR}/src/core/multi_res_map.cpp
   ${PROJECT_SOURCE_DIR}/src/core/scan_filter.cpp
   ${PROJECT_SOURCE_DIR}/src/core/hector_slam.cpp

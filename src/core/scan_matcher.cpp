@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/slam/scan_matcher.h"
 
+#include "alandr/slam/scan_sampling.h"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -29,7 +31,7 @@ MapSample interpolate(const grid::OccupancyGrid& grid, const Eigen::Vector2d& p_
   const double m00 = p[0], m10 = p[1], m01 = p[sx], m11 = p[sx + 1];
   const double a = u - fu, b = v - fv;
   // Eq. 6-7 of Kohlbrecher et al.: value and partial derivatives of the bilinear patch.
-  // Kept in step with the inlined copy in ScanMatcher::match (the gtest compares both with finite differences).
+  // Kept in step with samplePoints (scan_sampling.cpp), which ScanMatcher::match uses.
   s.value = b * (a * m11 + (1 - a) * m01) + (1 - b) * (a * m10 + (1 - a) * m00);
   s.gradient.x() = b * (m11 - m01) + (1 - b) * (m10 - m00);
   s.gradient.y() = a * (m11 - m10) + (1 - a) * (m01 - m00);
@@ -82,59 +84,31 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
 
   // The point loop is instantiated with and without the Huber weight: without it (the default) w = 1 and the
   // weighted products are the plain ones, so both give the same numbers and the common case skips the weighting.
-  // Two passes: (1) interpolation per point into a small buffer, (2) the Hessian sums. One fused loop needs more
-  // live values than x86-64 has registers and spilled its accumulators on every point; the sums are taken in the
-  // same order, so the numbers are the same.
+  // Two passes: (1) interpolation per point into a small buffer (samplePoints), (2) the Hessian sums. One fused loop
+  // needs more live values than x86-64 has registers and spilled its accumulators on every point; the sums are taken in
+  // the same order, so the numbers are the same.
   thread_local std::vector<double> terms;  // per used point: gx, gy, jt (per metre), residual
-  if (terms.size() < 4 * points_base.size())
+  if (terms.size() < 4 * (points_base.size() + 1))
   {
-    terms.resize(4 * points_base.size());
+    terms.resize(4 * (points_base.size() + 1));
   }
   auto evaluate_with = [&](auto huber_on, const Pose2D& pose)
   {
     constexpr bool HUBER = decltype(huber_on)::value;
     Evaluation e;
-    const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-    const double k_inv_res = inv_res, k_max_u = max_u, k_max_v = max_v;
-    const float* const k_cells = cells;
-    const size_t stride = static_cast<size_t>(sx);
-    double* const t = terms.data();
+    SampleFrame f;
+    f.cells = cells;
+    f.stride = static_cast<size_t>(sx);
+    f.max_u = max_u;
+    f.max_v = max_v;
+    f.inv_res = inv_res;
+    f.c = std::cos(pose.theta);
+    f.s = std::sin(pose.theta);
+    f.ox = (pose.x - origin.x()) * inv_res - 0.5;
+    f.oy = (pose.y - origin.y()) * inv_res - 0.5;
     double score = 0.0;
-    int used = 0;
-    const double ox = (pose.x - origin.x()) * k_inv_res - 0.5, oy = (pose.y - origin.y()) * k_inv_res - 0.5;
-    for (const auto& sp : points_base)
-    {
-      const double rx = c * sp.x() - s * sp.y(), ry = s * sp.x() + c * sp.y();  // rotated point (m)
-      const double u = ox + rx * k_inv_res, v = oy + ry * k_inv_res;            // cell coords, centre-based
-      // Same test as floor(u) in [0, sx - 2] (NaN fails it); inside, truncation is floor and costs no libm call
-      // (without SSE4.1 std::floor is not inlined).
-      if (!(u >= 0.0 && v >= 0.0 && u < k_max_u && v < k_max_v))
-      {
-        score += 0.5;
-        continue;
-      }
-      const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
-      const double fu = x0, fv = y0;
-      const float* p = k_cells + static_cast<size_t>(y0) * stride + x0;
-      const double m00 = p[0], m10 = p[1], m01 = p[stride], m11 = p[stride + 1];
-      const double a = u - fu, b = v - fv;
-      const double value = b * (a * m11 + (1 - a) * m01) + (1 - b) * (a * m10 + (1 - a) * m00);
-      const double dmx = b * (m11 - m01) + (1 - b) * (m10 - m00);
-      const double dmy = a * (m11 - m10) + (1 - a) * (m01 - m00);
-      score += value;
-      if (dmx == 0.0 && dmy == 0.0)
-      {
-        continue;  // no information (a flat region)
-      }
-      const double gx = dmx * k_inv_res, gy = dmy * k_inv_res;  // per metre
-      // Eq. 13: dS/dtheta = (-sin(th) sx - cos(th) sy, cos(th) sx - sin(th) sy) = (-ry, rx)
-      double* q = t + 4 * used;
-      q[0] = gx;
-      q[1] = gy;
-      q[2] = -gx * ry + gy * rx;
-      q[3] = 1.0 - value;
-      ++used;
-    }
+    const int used = samplePoints(f, points_base.data(), points_base.size(), terms.data(), score);
+    const double* const t = terms.data();
     double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0, g0 = 0, g1 = 0, g2 = 0;
     double cost = 0.0, sum_r2 = 0.0;
 #if defined(__SSE2__)

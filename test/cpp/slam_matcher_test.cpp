@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Scan matcher: bilinear value/gradient vs finite differences, convergence from offsets (one level: 0.2 m / 10 deg;
-// three levels: 0.5 m / 20 deg), the cartographer-style one-cell test, covariance shape in a corridor.
+// three levels: 0.5 m / 20 deg), the cartographer-style one-cell test, covariance shape in a corridor, and the AVX2
+// point loop against the scalar one.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 
 #include "alandr/slam/multi_res_map.h"
 #include "alandr/slam/scan_matcher.h"
+#include "alandr/slam/scan_sampling.h"
 #include "slam_test_world.h"
 
 using alandr::Pose2D;
@@ -111,6 +116,57 @@ TEST(Interpolation, ValueAtCellCentresEqualsCellValue)
     }
   }
   EXPECT_DOUBLE_EQ(alandr::slam::interpolate(g, Eigen::Vector2d(-5, -5)).value, 0.5) << "outside: unknown";
+}
+
+TEST(Sampling, DispatchedLoopGivesTheScalarLoopsNumbersToTheLastBit)
+{
+  // A smoothed room map; points inside, on the last row and column, outside, NaN, and counts that are not a
+  // multiple of 4, at several poses. The AVX2 loop (when the CPU has it) must write the same terms and score.
+  const auto map = buildMap(alandr_test::roomWorld(), 1, true, {Pose2D(0, 0, 0), Pose2D(1.0, -0.5, 0.7)});
+  const OccupancyGrid& g = map->finest();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coord(-7.0, 7.0);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 3997; ++i)
+  {
+    pts.emplace_back(coord(rng), coord(rng));
+  }
+  pts[5] = Eigen::Vector2d(std::nan(""), 1.0);
+  pts[6] = Eigen::Vector2d(1.0, std::numeric_limits<double>::infinity());
+  const double res = g.limits().resolution();
+  pts[7] = g.limits().origin() + Eigen::Vector2d(g.limits().sizeX() - 1.5, 3.0) * res;  // u = sizeX - 2: inside
+  pts[8] = g.limits().origin() + Eigen::Vector2d(g.limits().sizeX() - 0.5, 3.0) * res;  // u = sizeX - 1: outside
+  int compared = 0;
+  for (const Pose2D& pose : {Pose2D(0, 0, 0), Pose2D(0.3, -0.2, 1.1), Pose2D(-2.0, 1.5, -2.9)})
+  {
+    for (size_t n : {size_t(0), size_t(3), size_t(4), size_t(9), pts.size()})
+    {
+      alandr::slam::SampleFrame f;
+      f.cells = g.matchValues();
+      f.stride = static_cast<size_t>(g.limits().sizeX());
+      f.max_u = g.limits().sizeX() - 1;
+      f.max_v = g.limits().sizeY() - 1;
+      f.inv_res = 1.0 / res;
+      f.c = std::cos(pose.theta);
+      f.s = std::sin(pose.theta);
+      f.ox = (pose.x - g.limits().origin().x()) * f.inv_res - 0.5;
+      f.oy = (pose.y - g.limits().origin().y()) * f.inv_res - 0.5;
+      std::vector<double> a(4 * (n + 1), -1.0), b(4 * (n + 1), -1.0);
+      double score_a = 0.0, score_b = 0.0;
+      const int used_a = alandr::slam::samplePoints(f, pts.data(), n, a.data(), score_a);
+      const int used_b = alandr::slam::samplePointsScalar(f, pts.data(), n, b.data(), score_b);
+      ASSERT_EQ(used_a, used_b) << "n " << n;
+      EXPECT_EQ(std::memcmp(&score_a, &score_b, sizeof(double)), 0) << score_a << " vs " << score_b;
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 4 * static_cast<size_t>(used_a)), 0) << "n " << n;
+      if (n == pts.size())
+      {
+        EXPECT_GT(used_a, 100);  // the room's walls are in view: the comparison covers real terms
+        compared += used_a;
+      }
+    }
+  }
+  EXPECT_GT(compared, 300);
+  RecordProperty("avx2", alandr::slam::samplingUsesAvx2() ? "yes" : "no");
 }
 
 TEST(ScanMatcher, OneOccupiedCellOnePointConverges)
