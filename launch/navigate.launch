@@ -51,7 +51,7 @@
     </include>
     <!-- task_node (deliver.launch) waits for a map stamped after its goal started, i.e. one SLAM made for this
          mission; map_server's map is older and never changes: accept it. -->
-    <param name="/task_node/fresh_map_s" value="-1.0e9"/>
+    <param name="/task_node/static_map" value="true"/>
   </group>
 
   <node name="planner_node" pkg="alandr" type="planner_node" output="screen">

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// slam_node entry point (interface documented in alandr/nodes/slam_node.h and doc/slam.md).
+// slam_node entry point (interface documented in alandr/nodes/slam_node.h and the README).
 #include <ros/ros.h>
 
 #include <stdexcept>

@@ -14,7 +14,7 @@
 //             map_frame -> base_frame at the first scan after start or a reset to the default pose
 //             (~use_tf_pose_start_estimate: the start pose comes from tf instead of ~initial_pose).
 // ~Params:    every SlamParams field under its own name (defaults and units in alandr/slam/hector_slam.h and
-//             doc/slam.md) plus base_frame (base_link), map_frame (map), odom_frame (odom), world_frame (world),
+//             the README) plus base_frame (base_link), map_frame (map), odom_frame (odom), world_frame (world),
 //             scan_topic (scan), pub_map_odom_transform (true), pub_world_map_transform (true),
 //             use_tf_scan_transformation (true), use_tf_pose_start_estimate (false), scan_subscriber_queue_size (5),
 //             output_timing (false), advertise_map_service (true), map_pub_period (2.0 s), laser_z_min_value

@@ -26,7 +26,7 @@ Services:
   sim/set_robot_pose (alandr/SetRobotPose)  teleport base_link (world frame)
   sim/get_block_pose (alandr/GetBlockPose)  evaluation only
 Parameters (private; defaults in alandr.sim.simulator.SimParams, config/sim.yaml sets them): see FLAT_PARAMS and
-doc/sim.md. ~duration > 0 makes the node exit 0 after that many sim seconds.
+the README (Simulator). ~duration > 0 makes the node exit 0 after that many sim seconds.
 """
 import math
 import queue

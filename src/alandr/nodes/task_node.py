@@ -23,6 +23,7 @@ import os
 import sys
 import threading
 import time
+import traceback
 
 import actionlib
 import numpy as np
@@ -63,6 +64,7 @@ class TaskNodeParams:
     server_wait_s: float = 60.0        # wall s for navigate/arm servers at start-up
     min_start_time_s: float = 0.0      # sim s: Initialise waits until the clock reaches this (see config/task.yaml)
     fresh_map_s: float = 0.5           # sim s: Initialise waits for a map stamped this long after the goal started
+    static_map: bool = False           # the map never changes (map_server, amcl mode): accept it whatever its stamp
     result_file: str = ''              # JSON record of each delivery ('' = none)
     world_priors: bool = True          # the room's walls and the table (world file) are obstacles for the task
     table_margin_m: float = 0.12       # approach poses keep this from the table (exact; the follower stops at 0.02 m)
@@ -160,7 +162,8 @@ class RosPorts:
                     why = f'sim time below ~min_start_time_s = {self.p.min_start_time_s:.1f} s'
                 elif self.node.map_msg is None:
                     why = 'no map'
-                elif self.node.map_msg.header.stamp.to_sec() < self.started + self.p.fresh_map_s:
+                elif not self.p.static_map and \
+                        self.node.map_msg.header.stamp.to_sec() < self.started + self.p.fresh_map_s:
                     why = f'no map made since the goal started (at {self.started:.1f} s)'
                 else:
                     nav_common.robot_pose(self.node.tf, self.p.global_frame, self.p.robot_frame, 0.5)
@@ -708,7 +711,7 @@ class TaskNode:
         return {'collisions': self.collisions, 'start_pose': self.start_pose, 'block': block}
 
     def write_result_file(self, result, verdict, wall_s, before, world_path=''):
-        """The JSON record of one delivery at ~result_file (keys documented in doc/task.md), written atomically."""
+        """The JSON record of one delivery at ~result_file (keys documented in the README), written atomically."""
         def pose(p):
             return None if p is None else {'x': p[0], 'y': p[1], 'yaw': p[2]}
         collisions = self.collisions
@@ -787,7 +790,12 @@ def main():
         rospy.loginfo('task_node: deliver action server ready')
         rospy.spin()
         return
-    result, verdict = node.deliver()
+    try:
+        result, verdict = node.deliver()
+    except Exception:       # a bug must end the (required) node, never leave the launch waiting
+        rospy.logfatal(f'task_node: the delivery raised:\n{traceback.format_exc()}')
+        rospy.signal_shutdown('delivery raised')
+        sys.exit(2)
     print(format_result(result), flush=True)
     if verdict is None:
         rospy.signal_shutdown('delivery finished')
