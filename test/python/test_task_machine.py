@@ -29,6 +29,7 @@ class FakePorts:
         self.pick_error = None
         self.arm_reset = Result(True)
         self.search_result = Result(False, NO_BLOB + ': not seen anywhere in the block region')
+        self.place_results = []     # consumed in order, then ok
 
     def _tick(self, name, *args):
         self.calls.append((name,) + args)
@@ -88,7 +89,7 @@ class FakePorts:
 
     def place(self, target, timeout_s):
         self._tick('place', tuple(target))
-        return Result(True)
+        return self.place_results.pop(0) if self.place_results else Result(True)
 
 
 def run(ports, clock, params=None):
@@ -303,3 +304,29 @@ def test_arm_server_gone_mid_grasp_fails_at_once_naming_the_arm(clock):
     assert result.reason == 'Grasp: arm: action server /arm went away (no status for 5.2 s)'
     assert names(ports).count('pick') == 1          # not retried like a missed blob
     assert 'place' not in names(ports)
+
+
+def test_place_out_of_reach_moves_the_base_once_then_places(clock):
+    ports = FakePorts(clock)
+    ports.place_results = [Result(False, UNREACHABLE + ' above the place point pose: no convergence')]
+    result, _ = run(ports, clock)
+    assert result.success
+    assert [s for s, _ in result.history][-4:] == ['Release', 'TravelToDropoff', 'ReorientAtDropoff', 'Release']
+    assert names(ports)[-5:] == ['place', 'choose_approach', 'drive_to', 'turn_to', 'place']
+
+
+def test_place_out_of_reach_twice_fails_with_the_arms_reason(clock):
+    ports = FakePorts(clock)
+    ports.place_results = [Result(False, UNREACHABLE + ' (1)'), Result(False, UNREACHABLE + ' (2)')]
+    result, _ = run(ports, clock)
+    assert not result.success and result.final_state == FAILED
+    assert result.reason == 'Release: ' + UNREACHABLE + ' (2)'
+    assert names(ports).count('place') == 2
+
+
+def test_a_failed_release_that_is_not_about_reach_does_not_move_the_base(clock):
+    ports = FakePorts(clock)
+    ports.place_results = [Result(False, 'timeout: arm did not answer')]
+    result, _ = run(ports, clock)
+    assert not result.success and result.reason == 'Release: timeout: arm did not answer'
+    assert names(ports).count('place') == 1

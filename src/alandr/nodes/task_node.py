@@ -478,6 +478,9 @@ class RosPorts:
             reason = result.reason + (f': {result.message}' if result.message else '')
             if not result.reason.startswith(UNREACHABLE):
                 break
+        if reason.startswith(UNREACHABLE):
+            # the base stopped where no place point is in reach: a new approach must keep away from this pose
+            self.failed_approaches.append(tuple(self.robot_pose_world()))
         return Result(False, reason)
 
     def _survey_look(self, aim, timeout_s):

@@ -29,7 +29,8 @@ Ports used (all times in seconds, points and poses in the `world` frame as (x, y
   locate_block(timeout_s) -> Result                    value = block (x, y), looking around with the camera
   search_block(timeout_s) -> Result                    value = block (x, y), looking over the whole block region
                                                        from other base poses; reason 'no blob' if not seen
-  place(target_xy, timeout_s) -> Result
+  place(target_xy, timeout_s) -> Result                reason 'unreachable' when no place point is in reach from
+                                                       here (the port then excludes this base pose from approaches)
   survey_block(timeout_s) -> Result  (optional)      value = block (x, y) seen from survey stops outside the
                                                        block region; not ok ('no blob', 'skipped') = not found
 """
@@ -67,6 +68,7 @@ class DeliveryParams:
     grasp_visits: int = 3               # Grasp may be re-entered after moving the base or a dropped block
     search_timeout_s: float = 400.0     # SearchBlock: looking over the block region from other base poses
     survey_timeout_s: float = 240.0     # SurveyBlock: oblique looks from outside the block region
+    release_visits: int = 2             # Release may be re-entered after moving the base (place unreachable)
 
 
 class Initialise(State):
@@ -225,15 +227,25 @@ class SurveyBlock(State):
 
 
 class Release(State):
-    outcomes = ('released',)
+    """Place the block; when the arm cannot reach any place point from where the base stands (it stopped off the
+    approach), move the base: TravelToDropoff chooses an approach again (the port excludes the one that failed)."""
+
+    outcomes = ('released', 'move_base')
 
     def __init__(self, ports, params):
-        super().__init__('Release', params.release_timeout_s)
+        super().__init__('Release', params.release_timeout_s, params.release_visits)
         self.ports = ports
 
     def execute(self, ctx):
-        _require(self.ports.place(self.ports.dropoff_point(), ctx.remaining()), 'release failed')
-        return 'released'
+        placed = self.ports.place(self.ports.dropoff_point(), ctx.remaining())
+        if placed.ok:
+            return 'released'
+        moves = ctx.blackboard.get('release_moves', 0)
+        if placed.reason.startswith(UNREACHABLE) and moves + 1 < self.max_visits:
+            ctx.blackboard['release_moves'] = moves + 1
+            ctx.reason = placed.reason
+            return 'move_base'
+        raise StateFailure(placed.reason or 'release failed')
 
 
 def _require(result, default_reason):
@@ -272,6 +284,7 @@ def build_delivery(ports, params=None, on_transition=None):
         ('LocateBlock', 'found'): 'TravelToBlock',
         ('ReorientAtDropoff', 'done'): 'Release',
         ('Release', 'released'): DONE,
+        ('Release', 'move_base'): 'TravelToDropoff',
     }
     if survey:
         transitions[('SurveyBlock', 'found')] = 'TravelToBlock'
