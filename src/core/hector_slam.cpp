@@ -48,6 +48,8 @@ void SlamParams::validate() const
   require(huber_delta > 0.0, "huber_delta", huber_delta, "must be > 0");
   require(prior_weight_trans >= 0.0, "prior_weight_trans", prior_weight_trans, "must be >= 0");
   require(prior_weight_rot >= 0.0, "prior_weight_rot", prior_weight_rot, "must be >= 0");
+  require(prior_weight_trans_still >= 0.0, "prior_weight_trans_still", prior_weight_trans_still, "must be >= 0");
+  require(prior_still_trans_m >= 0.0, "prior_still_trans_m", prior_still_trans_m, "must be >= 0");
   require(match_max_correction_m > 0.0, "match_max_correction_m", match_max_correction_m, "must be > 0");
   require(match_max_correction_rad > 0.0, "match_max_correction_rad", match_max_correction_rad, "must be > 0");
   require(match_rotation_search >= 0.0, "match_rotation_search", match_rotation_search, "must be >= 0");
@@ -86,6 +88,11 @@ HectorSlam::HectorSlam(const SlamParams& params) : params_(params)
   mp.prior_weight_trans = params_.prior_weight_trans;
   mp.prior_weight_rot = params_.prior_weight_rot;
   matcher_ = ScanMatcher(mp);
+  if (params_.prior_weight_trans_still > 0.0)
+  {
+    mp.prior_weight_trans = params_.prior_weight_trans_still;
+  }
+  still_matcher_ = ScanMatcher(mp);
   reset(params_.initial_pose);
 }
 
@@ -137,9 +144,12 @@ SlamUpdateResult HectorSlam::update(const ScanInput& scan)
 
   // (1) prediction
   Pose2D prediction = pose_;
+  bool still = false;  // the odometry reports no translation since the last scan
   if (have_scan_ && params_.use_odometry_prior && scan.has_odom && have_odom_)
   {
-    prediction = compose(pose_, between(last_odom_, scan.odom_pose));
+    const Pose2D odom_step = between(last_odom_, scan.odom_pose);
+    prediction = compose(pose_, odom_step);
+    still = translationNorm(odom_step) < params_.prior_still_trans_m;
   }
   r.prediction = prediction;
   if (scan.has_odom)
@@ -172,7 +182,8 @@ SlamUpdateResult HectorSlam::update(const ScanInput& scan)
     search.range_rad = params_.match_rotation_search;
     search.step_rad = params_.match_rotation_search_step;
     search.score_margin = params_.match_rotation_search_margin;
-    r.match = map_->match(matcher_, scan.points_base, prediction, params_.match_iterations, prediction, search);
+    r.match = map_->match(still ? still_matcher_ : matcher_, scan.points_base, prediction, params_.match_iterations,
+                          prediction, search);
     const Pose2D corr = between(prediction, r.match.pose);
     const bool too_far = translationNorm(corr) > params_.match_max_correction_m ||
                          std::abs(corr.theta) > params_.match_max_correction_rad;

@@ -126,6 +126,8 @@ const std::map<std::string, Setter>& setters()
     dbl("huber_delta", &SlamParams::huber_delta);
     dbl("prior_weight_trans", &SlamParams::prior_weight_trans);
     dbl("prior_weight_rot", &SlamParams::prior_weight_rot);
+    dbl("prior_weight_trans_still", &SlamParams::prior_weight_trans_still);
+    dbl("prior_still_trans_m", &SlamParams::prior_still_trans_m);
     dbl("match_max_correction_m", &SlamParams::match_max_correction_m);
     dbl("match_max_correction_rad", &SlamParams::match_max_correction_rad);
     dbl("match_min_score", &SlamParams::match_min_score);

@@ -173,6 +173,43 @@ TEST(HectorSlam, ResetWithPoseRestarts)
   EXPECT_NEAR(r.pose.x, 2.0, 1e-9);
 }
 
+TEST(HectorSlam, StillOdometryHoldsTheTranslationOnlyWithTheStillPrior)
+{
+  // The scans say the robot slid 4 cm along x while the odometry says it only turned on the spot (what a narrow,
+  // degenerate view does to a matcher): with prior_weight_trans_still the odometry's "no translation" wins; without
+  // it the match follows the scans. Once the odometry moves, the ordinary prior applies again.
+  for (const double still_weight : {0.0, 1e7})
+  {
+    SlamParams p = smallParams();
+    p.prior_weight_trans_still = still_weight;
+    HectorSlam slam(p);
+    slam.update(scanAt(Pose2D(), Pose2D(), 0.0));
+    Pose2D last;
+    for (int k = 1; k <= 8; ++k)
+    {
+      last = slam.update(scanAt(Pose2D(0.005 * k, 0.0, 0.02 * k), Pose2D(0.0, 0.0, 0.02 * k), 0.1 * k)).pose;
+    }
+    if (still_weight > 0.0)
+    {
+      EXPECT_LT(std::hypot(last.x, last.y), 0.002) << "held at the odometry's position";
+    }
+    else
+    {
+      EXPECT_NEAR(last.x, 0.04, 0.01) << "followed the scans";
+    }
+    EXPECT_NEAR(last.theta, 0.16, alandr::deg2rad(0.5));
+    // now the odometry reports motion (1 cm per scan, under the scans' 2 cm): the scans win again
+    Pose2D truth(last.x, 0.0, 0.16), odom(0.0, 0.0, 0.16);
+    for (int k = 1; k <= 5; ++k)
+    {
+      truth = compose(truth, Pose2D(0.02, 0.0, 0.0));
+      odom = compose(odom, Pose2D(0.01, 0.0, 0.0));
+      last = slam.update(scanAt(truth, odom, 1.0 + 0.1 * k)).pose;
+    }
+    EXPECT_LT(std::hypot(last.x - truth.x, last.y - truth.y), 0.01) << "weight " << still_weight;
+  }
+}
+
 TEST(SlamParams, BadValuesNameTheParameter)
 {
   SlamParams p;

@@ -46,8 +46,13 @@ struct SlamParams
   std::vector<int> match_iterations = {6, 4, 4};  ///< Gauss-Newton steps per level, finest first (hector: 5, 3, 3)
   bool use_odometry_prior = true;                 ///< seed the match with the odometry motion since the last scan
   double huber_delta = 1.0;                       ///< residual above which points are down-weighted (>= 1: off)
-  double prior_weight_trans = 30.0;        ///< pull of the match towards the odometry prediction, per m^2 (0: off)
-  double prior_weight_rot = 0.0;           ///< ... per rad^2
+  double prior_weight_trans = 30.0;  ///< pull of the match towards the odometry prediction, per m^2 (0: off)
+  double prior_weight_rot = 0.0;     ///< ... per rad^2
+  /// When the odometry moved less than prior_still_trans_m since the last scan (standing, or turning on the spot),
+  /// its translation is all but exact: this weight (per m^2) replaces prior_weight_trans, so a narrow or degenerate
+  /// view cannot slide the pose sideways (0: off, prior_weight_trans throughout).
+  double prior_weight_trans_still = 0.0;
+  double prior_still_trans_m = 0.002;      ///< m of odometry translation per scan below which the robot counts as still
   double match_max_correction_m = 1.0;     ///< a match moving the prediction farther is rejected (fallback to odometry)
   double match_max_correction_rad = 0.25;  ///< ... or rotating it more
   double match_min_score = 0.0;            ///< a match with a lower mean map value is rejected
@@ -148,6 +153,7 @@ private:
 
   SlamParams params_;
   ScanMatcher matcher_;
+  ScanMatcher still_matcher_;  ///< matcher_ with prior_weight_trans_still (odometry says: no translation)
   std::unique_ptr<MultiResMap> map_;
   Pose2D pose_;
   Pose2D reset_pose_;

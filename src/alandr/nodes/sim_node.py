@@ -308,9 +308,11 @@ class SimNode:
                 self._publish_camera(stamp)
             now = time.monotonic()
             if sim.time >= next_log - 1e-9:
+                last = sim.physics.last_collision
                 rospy.loginfo('sim: t = %.1f s, real-time factor %.1f over the last %.0f s of sim time, '
-                              '%d collision contacts', sim.time, (sim.time - log_sim) / max(now - log_wall, 1e-9),
-                              sim.time - log_sim, sim.physics.collision_count)
+                              '%d collision contacts%s', sim.time, (sim.time - log_sim) / max(now - log_wall, 1e-9),
+                              sim.time - log_sim, sim.physics.collision_count,
+                              f' (last: {last[0]} with {last[1]})' if last else '')
                 log_wall, log_sim, next_log = now, sim.time, next_log + p.rtf_log_period
             if 0.0 < p.duration <= sim.time + 1e-9:
                 wall = time.monotonic() - self._wall_start
