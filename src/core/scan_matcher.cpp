@@ -76,10 +76,13 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
   const bool use_prior = params_.prior_weight_trans > 0.0 || params_.prior_weight_rot > 0.0;
   const Eigen::Vector3d wp(params_.prior_weight_trans, params_.prior_weight_trans, params_.prior_weight_rot);
 
-  const float* cells = grid.matchValues();
-  const int sx = grid.limits().sizeX(), sy = grid.limits().sizeY();
-  const double inv_res = 1.0 / res;
-  const double max_u = sx - 1, max_v = sy - 1;
+  // The grid's part of the point loop's frame; each evaluation adds its pose (heading, position in cells).
+  SampleFrame grid_frame;
+  grid_frame.cells = grid.matchValues();
+  grid_frame.stride = static_cast<size_t>(grid.limits().sizeX());
+  grid_frame.max_u = grid.limits().sizeX() - 1;
+  grid_frame.max_v = grid.limits().sizeY() - 1;
+  grid_frame.inv_res = 1.0 / res;
   const double min_step2 = params_.min_step_trans_m * params_.min_step_trans_m;
 
   // The point loop is instantiated with and without the Huber weight: without it (the default) w = 1 and the
@@ -96,16 +99,11 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
   {
     constexpr bool HUBER = decltype(huber_on)::value;
     Evaluation e;
-    SampleFrame f;
-    f.cells = cells;
-    f.stride = static_cast<size_t>(sx);
-    f.max_u = max_u;
-    f.max_v = max_v;
-    f.inv_res = inv_res;
+    SampleFrame f = grid_frame;
     f.c = std::cos(pose.theta);
     f.s = std::sin(pose.theta);
-    f.ox = (pose.x - origin.x()) * inv_res - 0.5;
-    f.oy = (pose.y - origin.y()) * inv_res - 0.5;
+    f.ox = (pose.x - origin.x()) * f.inv_res - 0.5;
+    f.oy = (pose.y - origin.y()) * f.inv_res - 0.5;
     double score = 0.0;
     const int used = samplePoints(f, points_base.data(), points_base.size(), terms.data(), score);
     const double* const t = terms.data();
