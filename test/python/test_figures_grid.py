@@ -36,7 +36,7 @@ def test_map_server_round_trip(tmp_path):
     pgm, yml = save_map_server(m, tmp_path / 'room')
     assert pgm.read_bytes().startswith(b'P5\n')
     text = yml.read_text()
-    for line in ('image: room.pgm', 'resolution: 0.05', 'origin: [-1, -0.75, 0]', 'negate: 0',
+    for line in ('image: room.pgm', 'resolution: 0.05', 'origin: [-1.000000, -0.750000, 0.000000]', 'negate: 0',
                  'occupied_thresh: 0.65', 'free_thresh: 0.196', 'mode: trinary'):
         assert line in text, text
     back = load_map_server(yml)
@@ -49,7 +49,8 @@ def test_load_refuses_bad_files(tmp_path):
     (tmp_path / 'a.yaml').write_text('image: a.pgm\nresolution: 0.05\n')
     with pytest.raises(ValueError, match='origin'):
         load_map_server(tmp_path / 'a.yaml')
-    (tmp_path / 'b.yaml').write_text('image: b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n')
+    (tmp_path / 'b.yaml').write_text('image: b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n'
+                                     'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
     (tmp_path / 'b.pgm').write_bytes(b'P5\n4 4\n255\n' + bytes(10))
     with pytest.raises(ValueError, match='truncated pixel data: expected 16 bytes, got 10'):
         load_map_server(tmp_path / 'b.yaml')

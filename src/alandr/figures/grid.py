@@ -24,7 +24,6 @@ import pathlib
 from typing import Tuple
 
 import numpy as np
-import yaml
 
 from alandr.mapping import map_files
 
@@ -132,63 +131,13 @@ def map_image(grid):
 
 
 def save_map_server(grid, stem):
-    """Write STEM.pgm (binary P5) and STEM.yaml as ROS map_saver does; returns the two paths."""
-    stem = pathlib.Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    pgm, yml = stem.with_suffix('.pgm'), stem.with_suffix('.yaml')
-    img = map_image(grid)
-    with open(pgm, 'wb') as f:
-        header = b'P5\n# CREATOR: alandr.figures.grid %.3f m/pix\n%d %d\n255\n'
-        f.write(header % (grid.resolution, grid.width, grid.height))
-        f.write(img.tobytes())
-    yml.write_text(f'image: {pgm.name}\nresolution: {grid.resolution:.6g}\norigin: [{grid.origin[0]:.6g}, '
-                   f'{grid.origin[1]:.6g}, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n'
-                   f'mode: trinary\n\n')
-    return pgm, yml
-
-
-def _read_pgm(path):
-    raw = pathlib.Path(path).read_bytes()
-    tokens, pos = [], 0
-    while len(tokens) < 4:
-        while pos < len(raw) and raw[pos:pos + 1].isspace():
-            pos += 1
-        if raw[pos:pos + 1] == b'#':
-            while pos < len(raw) and raw[pos:pos + 1] not in (b'\n', b'\r'):
-                pos += 1
-            continue
-        start = pos
-        while pos < len(raw) and not raw[pos:pos + 1].isspace():
-            pos += 1
-        if start == pos:
-            raise ValueError(f'{path}: truncated PGM header')
-        tokens.append(raw[start:pos])
-    if tokens[0] != b'P5':
-        raise ValueError(f'{path}: only binary PGM (P5) is read here, got {tokens[0]!r}')
-    w, h, maxval = int(tokens[1]), int(tokens[2]), int(tokens[3])
-    if maxval > 255:
-        raise ValueError(f'{path}: 16-bit PGM is not supported')
-    pixels = np.frombuffer(raw[pos + 1:pos + 1 + w * h], dtype=np.uint8)
-    if pixels.size != w * h:
-        raise ValueError(f'{path}: truncated pixel data: expected {w * h} bytes, got {pixels.size}')
-    return pixels.reshape(h, w)
+    """Write STEM.pgm and STEM.yaml as ROS map_saver does (alandr.mapping.map_files.save_map); returns the paths."""
+    yml = map_files.save_map(grid.data, grid.resolution, grid.origin, stem, creator='alandr.figures.grid')
+    return yml.parent / (pathlib.Path(stem).name + '.pgm'), yml
 
 
 def load_map_server(yaml_path):
-    """Read a map_server YAML + binary PGM (trinary mode) into an OccupancyMap; ValueError naming file and key."""
-    yaml_path = pathlib.Path(yaml_path)
-    try:
-        meta = yaml.safe_load(yaml_path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ValueError(f'{yaml_path}: cannot read map file: {err}') from err
-    if not isinstance(meta, dict):
-        raise ValueError(f'{yaml_path}: a map file must be a mapping')
-    for key in ('image', 'resolution', 'origin'):
-        if key not in meta:
-            raise ValueError(f'{yaml_path}: missing key "{key}"')
-    img = _read_pgm(yaml_path.parent / meta['image'])
-    p = img.astype(float) / 255.0 if meta.get('negate', 0) else (255.0 - img) / 255.0
-    data = np.full(img.shape, UNKNOWN, dtype=np.int16)
-    data[p > float(meta.get('occupied_thresh', 0.65))] = OCCUPIED
-    data[p < float(meta.get('free_thresh', 0.196))] = FREE
-    return OccupancyMap(data[::-1], float(meta['resolution']), tuple(meta['origin'][:2]))
+    """Read a map_server YAML + PGM into an OccupancyMap (alandr.mapping.map_files.load_map: map_server's rules);
+    MapFileError (a ValueError) names the file and the field."""
+    m = map_files.load_map(yaml_path)
+    return OccupancyMap(m.grid, m.resolution, m.origin[:2])
