@@ -50,7 +50,8 @@ add_library(alandr_localization_ros
   ${PROJECT_SOURCE_DIR}/src/nodes/localization_conversions.cpp
   ${PROJECT_SOURCE_DIR}/src/nodes/localizer_node.cpp)
 target_include_directories(alandr_localization_ros PUBLIC ${PROJECT_SOURCE_DIR}/include ${catkin_INCLUDE_DIRS})
-target_link_libraries(alandr_localization_ros PUBLIC alandr_localization ${catkin_LIBRARIES})
+# Poses and transforms: the shared conversions of alandr_slam_ros (include/alandr/nodes/conversions.h).
+target_link_libraries(alandr_localization_ros PUBLIC alandr_localization alandr_slam_ros ${catkin_LIBRARIES})
 add_dependencies(alandr_localization_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 foreach(node localizer_node map_server map_saver)

@@ -7,47 +7,6 @@ namespace alandr
 {
 namespace nodes
 {
-double yawOf(const geometry_msgs::Quaternion& q)
-{
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-
-geometry_msgs::Quaternion quaternionFromYaw(double yaw)
-{
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(yaw / 2.0);
-  q.w = std::cos(yaw / 2.0);
-  return q;
-}
-
-Pose2D poseFromMsg(const geometry_msgs::Pose& pose)
-{
-  return Pose2D(pose.position.x, pose.position.y, yawOf(pose.orientation));
-}
-
-geometry_msgs::Pose poseToMsg(const Pose2D& pose)
-{
-  geometry_msgs::Pose msg;
-  msg.position.x = pose.x;
-  msg.position.y = pose.y;
-  msg.orientation = quaternionFromYaw(pose.theta);
-  return msg;
-}
-
-Pose2D poseFromTransform(const geometry_msgs::Transform& transform)
-{
-  return Pose2D(transform.translation.x, transform.translation.y, yawOf(transform.rotation));
-}
-
-geometry_msgs::Transform transformFromPose(const Pose2D& pose)
-{
-  geometry_msgs::Transform t;
-  t.translation.x = pose.x;
-  t.translation.y = pose.y;
-  t.rotation = quaternionFromYaw(pose.theta);
-  return t;
-}
-
 bool occupancyMapFromMsg(const nav_msgs::OccupancyGrid& msg, maps::OccupancyMap& map, std::string& error)
 {
   const size_t cells = static_cast<size_t>(msg.info.width) * msg.info.height;
@@ -65,7 +24,7 @@ bool occupancyMapFromMsg(const nav_msgs::OccupancyGrid& msg, maps::OccupancyMap&
   map.width = static_cast<int>(msg.info.width);
   map.height = static_cast<int>(msg.info.height);
   map.resolution = msg.info.resolution;
-  map.origin = poseFromMsg(msg.info.origin);
+  map.origin = toPose2D(msg.info.origin);
   map.data.assign(msg.data.begin(), msg.data.end());
   return true;
 }
@@ -76,7 +35,7 @@ nav_msgs::OccupancyGrid occupancyMapToMsg(const maps::OccupancyMap& map)
   msg.info.width = static_cast<uint32_t>(map.width);
   msg.info.height = static_cast<uint32_t>(map.height);
   msg.info.resolution = static_cast<float>(map.resolution);
-  msg.info.origin = poseToMsg(map.origin);
+  msg.info.origin = toPoseMsg(map.origin);
   msg.data.assign(map.data.begin(), map.data.end());
   return msg;
 }

@@ -238,7 +238,7 @@ void LocalizerNode::scanReceived(const sensor_msgs::LaserScanConstPtr& msg)
   Pose2D odom_pose;
   try
   {
-    odom_pose = poseFromTransform(
+    odom_pose = toPose2D(
         tf_buffer_.lookupTransform(odom_frame_id_, base_frame_id_, msg->header.stamp, ros::Duration(0.0)).transform);
   }
   catch (const tf2::TransformException& e)
@@ -285,7 +285,7 @@ void LocalizerNode::publishEstimate(const ros::Time& stamp)
   geometry_msgs::PoseWithCovarianceStamped pose;
   pose.header.stamp = stamp;
   pose.header.frame_id = global_frame_id_;
-  pose.pose.pose = poseToMsg(localizer_->pose());
+  pose.pose.pose = toPoseMsg(localizer_->pose());
   const Eigen::Matrix3d& c = localizer_->covariance();
   const int index[3] = {0, 1, 5};  // x, y, yaw in the 6 x 6 row-major covariance
   for (int i = 0; i < 3; ++i)
@@ -302,7 +302,7 @@ void LocalizerNode::publishEstimate(const ros::Time& stamp)
   cloud.poses.reserve(localizer_->particles().size());
   for (const localization::Particle& particle : localizer_->particles())
   {
-    cloud.poses.push_back(poseToMsg(particle.pose));
+    cloud.poses.push_back(toPoseMsg(particle.pose));
   }
   cloud_pub_.publish(cloud);
 }
@@ -317,7 +317,7 @@ void LocalizerNode::publishTransform(const ros::Time& stamp)
   t.header.stamp = stamp + ros::Duration(transform_tolerance_);
   t.header.frame_id = global_frame_id_;
   t.child_frame_id = odom_frame_id_;
-  t.transform = transformFromPose(localizer_->mapToOdom());
+  t.transform = toTransformMsg(localizer_->mapToOdom());
   tf_broadcaster_.sendTransform(t);
 }
 
@@ -331,7 +331,7 @@ void LocalizerNode::initialPoseReceived(const geometry_msgs::PoseWithCovarianceS
              global_frame_id_.c_str());
     return;
   }
-  const Pose2D pose = poseFromMsg(msg->pose.pose);
+  const Pose2D pose = toPose2D(msg->pose.pose);
   const auto& c = msg->pose.covariance;
   Eigen::Matrix3d cov;
   cov << c[0], c[1], c[5], c[6], c[7], c[11], c[30], c[31], c[35];

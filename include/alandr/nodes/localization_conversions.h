@@ -1,37 +1,24 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Message <-> core-type conversions of the localisation nodes (localizer_node, map_server, map_saver):
-// nav_msgs/OccupancyGrid <-> maps::OccupancyMap, sensor_msgs/LaserScan -> localization::RangeScan, poses.
-// They belong with the shared conversions (nodes/conversions.h); they live here until that file takes them.
+// nav_msgs/OccupancyGrid <-> maps::OccupancyMap, sensor_msgs/LaserScan -> localization::RangeScan. Poses and
+// transforms use the shared conversions of nodes/conversions.h (toPose2D, toPoseMsg, toTransformMsg).
 #ifndef ALANDR_NODES_LOCALIZATION_CONVERSIONS_H
 #define ALANDR_NODES_LOCALIZATION_CONVERSIONS_H
 
 #include <string>
 
-#include <geometry_msgs/Pose.h>
-#include <geometry_msgs/Quaternion.h>
-#include <geometry_msgs/Transform.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <sensor_msgs/LaserScan.h>
 
 #include "alandr/common/pose2d.h"
 #include "alandr/localization/localizer.h"
 #include "alandr/maps/occupancy_map.h"
+#include "alandr/nodes/conversions.h"
 
 namespace alandr
 {
 namespace nodes
 {
-/// Yaw of a quaternion (rotation about z), rad.
-double yawOf(const geometry_msgs::Quaternion& q);
-
-/// A rotation of `yaw` rad about z.
-geometry_msgs::Quaternion quaternionFromYaw(double yaw);
-
-Pose2D poseFromMsg(const geometry_msgs::Pose& pose);
-geometry_msgs::Pose poseToMsg(const Pose2D& pose);
-Pose2D poseFromTransform(const geometry_msgs::Transform& transform);
-geometry_msgs::Transform transformFromPose(const Pose2D& pose);
-
 /// The grid's cells and geometry (info.origin's yaw kept). Returns false and sets `error` when the grid is empty or
 /// its data size does not match width * height.
 bool occupancyMapFromMsg(const nav_msgs::OccupancyGrid& msg, maps::OccupancyMap& map, std::string& error);
