@@ -140,3 +140,14 @@ def test_a_localisation_jump_does_not_kick_the_rate_with_odometry():
         raw.compute(pose, t)
     assert abs(with_odom.theta_rate) < 0.01
     assert abs(raw.theta_rate) > 0.1, 'the finite difference of the localised pose sees the jump'
+
+
+def test_a_new_path_skips_the_waypoints_just_behind_the_robot():
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])  # a replan: waypoint 0 is where the robot stood
+    cmd = PdFollower(path).compute((0.09, 0.03, 0.0), 0.0)
+    assert cmd.target_index == 1 and cmd.v == pytest.approx(0.3, abs=0.01), 'on to waypoint 1, not back'
+    assert PdFollower(path).compute((-0.09, 0.0, 0.0), 0.0).target_index == 0, 'not passed yet'
+    assert PdFollower(path).compute((0.5, 0.0, 0.0), 0.0).target_index == 0, 'farther than slow_radius_m'
+    pd = PdFollower(path)
+    pd.compute((-0.3, 0.0, 0.0), 0.0)
+    assert pd.compute((0.09, 0.0, 0.0), 0.1).target_index == 0, 'only at the first sample: later the report rule'

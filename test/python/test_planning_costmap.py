@@ -82,3 +82,26 @@ def test_components_split_by_a_wall():
     labels = cm.components()
     assert labels[5, 2] > 0 and labels[5, 17] > 0 and labels[5, 2] != labels[5, 17]
     assert labels[5, 10] == 0
+
+
+def test_keep_out_polygon_cells_are_occupied_and_inflated():
+    grid = np.zeros((40, 40), np.int8)  # 2 m x 2 m, free
+    square = [(0.79, 0.79), (1.21, 0.79), (1.21, 1.21), (0.79, 1.21)]
+    cm = Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.2), keep_out=[square])
+    assert cm.occupied[20, 20] and cm.keep_out[16, 16] and cm.keep_out[23, 23]   # centres 0.825 .. 1.175 m inside
+    assert cm.keep_out[15, 20] and cm.keep_out[24, 24] and not cm.keep_out[14, 20] and not cm.keep_out[20, 25]
+    assert cm.keep_out.sum() == 100, 'the 8 x 8 cells inside and the ring of cells its outline crosses'
+    assert cm.lethal[20, 28] and not cm.lethal[20, 29], 'inflated by the radius beyond the outline cells'
+    assert not cm.without_keep_out().occupied.any()
+    assert Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.2)).without_keep_out().keep_out_polygons == []
+
+
+def test_thin_or_outside_keep_out_polygons():
+    grid = np.zeros((20, 20), np.int8)
+    sliver = [(0.31, 0.52), (0.69, 0.52), (0.69, 0.53)]  # thinner than a cell: its outline still marks the cells
+    cm = Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.0), keep_out=[sliver])
+    assert cm.keep_out[10, 6:14].all() and cm.keep_out.sum() == 8
+    far = [(5.0, 5.0), (6.0, 5.0), (6.0, 6.0)]
+    assert not Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.0), keep_out=[far]).keep_out.any()
+    with pytest.raises(ValueError, match='>= 3 finite vertices'):
+        Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.0), keep_out=[[(0.0, 0.0), (1.0, 1.0)]])

@@ -72,3 +72,23 @@ def test_poses_in_another_frame_are_transformed_with_tf():
     goal.header.frame_id = 'nowhere'
     with pytest.raises(nav_common.PoseUnavailable, match='nowhere'):
         nav_common.pose_in(buffer, goal, 'map', 0.0)
+
+
+def test_a_start_inside_the_keep_out_area_plans_without_it():
+    from alandr.nodes.planner_node import plan_keeping_out
+    from alandr.planning import astar
+    from alandr.planning.costmap import Costmap
+    grid = np.zeros((40, 60), np.int8)  # 3 m x 2 m, free; keep-out 0.8 m wide across the middle up to y = 1.5
+    area = [(1.1, -0.1), (1.9, -0.1), (1.9, 1.5), (1.1, 1.5)]
+    cm = Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.2), keep_out=[area])
+
+    def plan(start):
+        return plan_keeping_out(lambda c: astar.plan(c, start, (2.8, 0.3)), cm)
+
+    result, dropped = plan((0.3, 0.3))
+    assert not dropped and result.path[:, 1].max() > 1.5, 'around the keep-out area'
+    assert not any(cm.keep_out[cm.world_to_cell(x, y)[::-1]] for x, y in result.path)
+    result, dropped = plan((1.5, 0.3))
+    assert dropped and result.path[-1].tolist() == [2.8, 0.3]
+    with pytest.raises(astar.PlanningError, match='goal_in_obstacle'):
+        plan_keeping_out(lambda c: astar.plan(c, (0.3, 0.3), (1.5, 0.3)), cm)

@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: BSD-3-Clause
-"""rostest checker for test/ros/deliver.test: one full delivery succeeds, judged from ground truth, no collision.
+"""rostest checker for test/ros/deliver.test: one full delivery succeeds, judged from ground truth, no collision, and
+during SurveyBlock the base's footprint never overlaps the block region (where the block the lidar cannot see lies).
 
 Parameters (private):
   ~world: world file; ~block_x, ~block_y, ~block_yaw: where sim/set_block_pose puts the block (world, on the floor)
   ~sim_time_limit_s (600): sim seconds the delivery may take; ~wall_deadline_s (90): wall s for the stack to come up
-Ground truth (sim/get_block_pose) and sim/collisions are read for evaluation only.
+Ground truth (sim/get_block_pose, /ground_truth) and sim/collisions are read for evaluation only.
 """
 import math
 import sys
@@ -16,19 +17,29 @@ import unittest
 import actionlib
 import rospy
 import rostest
+from nav_msgs.msg import Odometry
 from std_msgs.msg import String, UInt32
 
 from alandr.msg import DeliverAction, DeliverGoal
+from alandr.nodes.nav_common import yaw_from_quaternion
+from alandr.robot import load_robot
 from alandr.sim.world import load_world
 from alandr.srv import GetBlockPose, SetBlockPose
+from alandr.task.approach import keep_out_violated
 from alandr.task.evaluation import judge_delivery
+from alandr.task.survey import region_box
 
 
 class DeliverTest(unittest.TestCase):
     def test_delivery(self):
         rospy.init_node('check_deliver')
         lock = threading.Lock()
-        seen = {'collisions': None, 'states': []}
+        seen = {'collisions': None, 'states': [], 'survey_poses': 0, 'on_region': []}
+        world_path = rospy.get_param('~world')
+        world = load_world(world_path)
+        r = world.block_region
+        region = [region_box(((r.x[0], r.x[1]), (r.y[0], r.y[1])))]
+        footprint = [tuple(load_robot().footprint)]
 
         def on_collisions(msg):
             with lock:
@@ -38,10 +49,18 @@ class DeliverTest(unittest.TestCase):
             with lock:
                 seen['states'].append(msg.data)
 
+        def on_truth(msg):
+            p = msg.pose.pose
+            pose = (p.position.x, p.position.y, yaw_from_quaternion(p.orientation))
+            with lock:
+                if seen['states'] and seen['states'][-1] == 'SurveyBlock':
+                    seen['survey_poses'] += 1
+                    if keep_out_violated(pose, footprint, region, 0.0):
+                        seen['on_region'].append(pose)
+
         rospy.Subscriber('sim/collisions', UInt32, on_collisions)
         rospy.Subscriber('task/state', String, on_state)
-        world_path = rospy.get_param('~world')
-        world = load_world(world_path)
+        rospy.Subscriber('ground_truth', Odometry, on_truth, queue_size=20)
         client = actionlib.SimpleActionClient('deliver', DeliverAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(rospy.get_param('~wall_deadline_s', 90.0))),
                         'no deliver action server')
@@ -76,6 +95,10 @@ class DeliverTest(unittest.TestCase):
             collisions = seen['collisions']
         self.assertIsNotNone(collisions, 'no sim/collisions message')
         self.assertEqual(collisions, 0, f'{collisions} collision contacts during the delivery')
+        with lock:
+            survey_poses, on_region = seen['survey_poses'], list(seen['on_region'])
+        self.assertGreater(survey_poses, 0, f'no ground truth during SurveyBlock; states {seen["states"]}')
+        self.assertEqual(on_region, [], 'the footprint overlapped the block region during SurveyBlock')
 
 
 if __name__ == '__main__':

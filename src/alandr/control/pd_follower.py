@@ -19,6 +19,10 @@ Implementation choices the report leaves open, for dtheta_e/dt:
   odometry's motion since then, i.e. the previous odom pose seen through the current localisation
   (pose_prev' = pose_k (+) (odom_k^-1 (+) odom_(k-1))), so SLAM's corrections of map -> odom, which jump by
   centimetres at every scan, are not differentiated; only the robot's own motion is.
+- A new path starts where the robot stood when it was planned, and a replanned one reaches the follower after the
+  robot has moved on: at the first sample, waypoints within ``slow_radius_m`` that the robot has already passed
+  (it lies beyond them along the next segment) are skipped. Otherwise the robot turns back to a waypoint a few
+  centimetres behind it and, that close, circles it (seen after replans: a full turn on the spot).
 - The raw rate is low-pass filtered with time constant ``derivative_filter_s``: with the raw value the sampled
   loop omega_k = c1 theta_e - c2 omega_(k-1), c2 = 2 K_d / track = 3.0, oscillates and diverges; a filter with a
   time constant above one sample period makes it stable.
@@ -70,6 +74,10 @@ class PdFollower(PathController):
         p = self.params
         last = len(self.path) - 1
         switched = False
+        if self._last_time is None:
+            while self.waypoint < last and self._passed(self.waypoint, x, y):
+                self.waypoint += 1
+                switched = True
         d = math.hypot(self.path[self.waypoint, 0] - x, self.path[self.waypoint, 1] - y)
         while d < p.waypoint_tolerance_m and self.waypoint < last:
             self.waypoint += 1
@@ -81,6 +89,12 @@ class PdFollower(PathController):
         theta_e = polyline.wrap_angle(math.atan2(ty - y, tx - x) - yaw)
         self._update_rate(theta_e, time, switched, (x, y, yaw), odom_pose)
         return self.wheel_speeds(theta_e, self.theta_rate, d), False
+
+    def _passed(self, i, x, y):
+        """Waypoint i lies within slow_radius_m behind the robot along the segment to waypoint i + 1."""
+        (ax, ay), (bx, by) = self.path[i], self.path[i + 1]
+        near = math.hypot(x - ax, y - ay) < self.params.slow_radius_m
+        return near and (x - ax) * (bx - ax) + (y - ay) * (by - ay) > 0.0
 
     def _update_rate(self, theta_e, time, reset, pose, odom_pose=None):
         """Filtered d(theta_e)/dt (see the module docstring); zero at the first sample and after a waypoint switch."""

@@ -5,6 +5,10 @@ Subscribes:
   map (nav_msgs/OccupancyGrid)               the map to plan on (SLAM's or map_server's)
   move_base_simple/goal (geometry_msgs/PoseStamped)  rviz's 2D Nav Goal, any frame: plan, publish and (~follow)
                                               send it to the follow_path action with the goal's yaw
+  keep_out (geometry_msgs/PolygonStamped)    an area plans keep the robot's radius clear of (any tf frame, taken
+                                              into ~global_frame on arrival; fewer than 3 points clear it). A start
+                                              inside it is planned from without it (warning). task_node sets the
+                                              block region while the camera has not found the block.
 Publishes:
   plan (nav_msgs/Path, ~global_frame, latched)   the last plan
   ~costmap (nav_msgs/OccupancyGrid, latched)      the inflated costmap (100 occupied, 99 inflated, 1..98 cost)
@@ -32,7 +36,7 @@ import actionlib
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PolygonStamped, PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan, GetPlanResponse
 
@@ -53,8 +57,9 @@ class PlannerNodeParams:
     tf_timeout_s: float = 1.0
 
 
-def costmap_from_message(msg, params):
-    """Costmap of a nav_msgs/OccupancyGrid; ValueError for a rotated origin or a size mismatch."""
+def costmap_from_message(msg, params, keep_out=()):
+    """Costmap of a nav_msgs/OccupancyGrid (and keep-out polygons in its frame); ValueError for a rotated origin or
+    a size mismatch."""
     info = msg.info
     q = info.origin.orientation
     if nav_common.quaternion_is_valid(q) and abs(nav_common.yaw_from_quaternion(q)) > 1e-6:
@@ -63,7 +68,18 @@ def costmap_from_message(msg, params):
     if len(msg.data) != info.width * info.height:
         raise ValueError(f'map has {len(msg.data)} cells, expected {info.width} x {info.height}')
     grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
-    return Costmap(grid, info.resolution, (info.origin.position.x, info.origin.position.y), params)
+    return Costmap(grid, info.resolution, (info.origin.position.x, info.origin.position.y), params, keep_out)
+
+
+def plan_keeping_out(plan_fn, costmap):
+    """plan_fn(costmap), or, when it refuses a start inside the keep-out area (start_in_obstacle),
+    plan_fn(costmap.without_keep_out()): (result, True when the keep-out was dropped)."""
+    try:
+        return plan_fn(costmap), False
+    except astar.PlanningError as err:
+        if err.reason != 'start_in_obstacle' or not costmap.keep_out_polygons:
+            raise
+    return plan_fn(costmap.without_keep_out()), True
 
 
 class PlannerNode:
@@ -79,6 +95,9 @@ class PlannerNode:
         self.listener = tf2_ros.TransformListener(self.buffer)
         self.lock = threading.Lock()
         self.costmap = None
+        self.map_msg = None
+        self.keep_out = []  # polygons ((N, 2) arrays) in ~global_frame
+        self.costmap_lock = threading.Lock()  # one costmap rebuild at a time (map and keep_out callbacks)
         self.active = None  # the executing goal: dict(goal, final_yaw, path, costmap, docking, owner)
         self.generation = 0  # counts follow_path goals sent; callbacks of older ones are ignored
         self.owners = 0  # counts goals (navigate or move_base_simple); replans keep the owner
@@ -89,6 +108,7 @@ class PlannerNode:
         self.follow_client = actionlib.SimpleActionClient('follow_path', FollowPathAction) if self.p.follow else None
         rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('move_base_simple/goal', PoseStamped, self.on_goal, queue_size=1)
+        rospy.Subscriber('keep_out', PolygonStamped, self.on_keep_out, queue_size=1)
         rospy.Service('make_plan', GetPlan, self.on_make_plan)
         rospy.Service('make_docking_plan', GetPlan, self.on_make_docking_plan)
         self.navigate_server = actionlib.SimpleActionServer('navigate', NavigateAction, execute_cb=self.on_navigate,
@@ -104,14 +124,50 @@ class PlannerNode:
             rospy.logwarn_throttle(10.0, 'planner_node: map is in frame %s, expected ~global_frame %s',
                                    msg.header.frame_id, self.p.global_frame)
             return
-        try:
-            costmap = costmap_from_message(msg, self.costmap_params)
-        except ValueError as err:
-            rospy.logerr_throttle(10.0, 'planner_node: map on %s refused: %s', rospy.resolve_name('map'), err)
-            return
         with self.lock:
-            self.costmap = costmap
-            active = self.active
+            self.map_msg = msg
+        self.update_costmap()
+
+    def on_keep_out(self, msg):
+        points = msg.polygon.points
+        polygons = []
+        if len(points) >= 3:
+            try:
+                frame = nav_common.planar_transform(self.buffer, self.p.global_frame,
+                                                    msg.header.frame_id or self.p.global_frame, self.p.tf_timeout_s)
+            except nav_common.PoseUnavailable as err:
+                rospy.logwarn('planner_node: keep_out on %s ignored: %s', rospy.resolve_name('keep_out'), err)
+                return
+            polygon = np.array([nav_common.compose(frame, p.x, p.y, 0.0)[:2] for p in points])
+            if not np.isfinite(polygon).all():
+                rospy.logwarn('planner_node: keep_out on %s ignored: a vertex is not finite',
+                              rospy.resolve_name('keep_out'))
+                return
+            polygons.append(polygon)
+            lo, hi = polygon.min(axis=0), polygon.max(axis=0)
+            rospy.loginfo('planner_node: keep-out area of %d vertices set, (%.2f, %.2f) .. (%.2f, %.2f) in %s',
+                          len(polygon), lo[0], lo[1], hi[0], hi[1], self.p.global_frame)
+        else:
+            rospy.loginfo('planner_node: keep-out area cleared')
+        with self.lock:
+            self.keep_out = polygons
+        self.update_costmap()
+
+    def update_costmap(self):
+        """Rebuild the costmap from the last map and the keep-out area; publish it; replan when it blocks the plan."""
+        with self.costmap_lock:
+            with self.lock:
+                msg, keep_out = self.map_msg, self.keep_out
+            if msg is None:
+                return
+            try:
+                costmap = costmap_from_message(msg, self.costmap_params, keep_out)
+            except ValueError as err:
+                rospy.logerr_throttle(10.0, 'planner_node: map on %s refused: %s', rospy.resolve_name('map'), err)
+                return
+            with self.lock:
+                self.costmap = costmap
+                active = self.active
         if self.costmap_pub is not None and self.costmap_pub.get_num_connections() > 0:
             grid = OccupancyGrid()
             grid.header, grid.info = msg.header, msg.info
@@ -134,7 +190,7 @@ class PlannerNode:
         rospy.loginfo('planner_node: the map now blocks the plan at waypoint %d (%.2f, %.2f): replanning', blocked,
                       path[blocked, 0], path[blocked, 1])
         try:
-            result = self.plan_from((x, y), active['goal'], costmap, self.planner_params, active['docking'],
+            result = self.plan_from((x, y), active['goal'], costmap, active['params'], active['docking'],
                                     active['final_yaw'])
         except astar.PlanningError as err:
             rospy.logwarn('planner_node: replanning failed (%s); cancelling the goal', err)
@@ -145,11 +201,20 @@ class PlannerNode:
             if self.follow_client is not None:
                 self.follow_client.cancel_all_goals()
             return
-        self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'])
+        self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'],
+                     active['params'])
 
     # Planning ----------------------------------------------------------------------------------------------------
     def plan_from(self, start, goal, costmap, params, use_docking, final_yaw):
-        """(points (N, 2), headings or None) or PlanningError."""
+        """(points (N, 2), headings or None) or PlanningError; a start inside the keep-out area plans without it."""
+        plan, dropped = plan_keeping_out(
+            lambda cm: self.plan_on(cm, start, goal, params, use_docking, final_yaw), costmap)
+        if dropped:
+            rospy.logwarn('planner_node: the start (%.2f, %.2f) is inside the keep-out area: this plan ignores it',
+                          start[0], start[1])
+        return plan
+
+    def plan_on(self, costmap, start, goal, params, use_docking, final_yaw):
         if use_docking:
             result = docking.plan_docking(costmap, start, goal, final_yaw=final_yaw, params=self.docking_params,
                                           planner_params=params)
@@ -165,7 +230,8 @@ class PlannerNode:
         return result.path, None
 
     def request_plan(self, start_msg, goal_msg, tolerance, use_docking):
-        """Plan for a GetPlan-style request; returns (points, headings, goal, final_yaw, costmap)."""
+        """Plan for a GetPlan-style request; returns (points, headings, goal, final_yaw, costmap, planner params with
+        the request's tolerance)."""
         with self.lock:
             costmap = self.costmap
         if costmap is None:
@@ -183,11 +249,11 @@ class PlannerNode:
         if tolerance > 0.0:
             params = dataclasses.replace(params, goal_tolerance_m=float(tolerance))
         points, headings = self.plan_from((sx, sy), (gx, gy), costmap, params, use_docking, gyaw)
-        return points, headings, (gx, gy), gyaw, costmap
+        return points, headings, (gx, gy), gyaw, costmap, params
 
     def respond(self, req, use_docking):
         try:
-            points, headings, _, gyaw, _ = self.request_plan(req.start, req.goal, req.tolerance, use_docking)
+            points, headings, _, gyaw, _, _ = self.request_plan(req.start, req.goal, req.tolerance, use_docking)
         except astar.PlanningError as err:
             rospy.logwarn('planner_node: plan refused: %s', err)
             raise rospy.ServiceException(str(err))
@@ -207,19 +273,20 @@ class PlannerNode:
     # rviz goals --------------------------------------------------------------------------------------------------
     def on_goal(self, msg):
         try:
-            points, headings, goal, gyaw, costmap = self.request_plan(None, msg, 0.0, False)
+            points, headings, goal, gyaw, costmap, params = self.request_plan(None, msg, 0.0, False)
         except astar.PlanningError as err:
             rospy.logwarn('planner_node: goal refused: %s', err)
             return
-        self.execute((points, headings), goal, gyaw, costmap, False, self.new_owner())
+        self.execute((points, headings), goal, gyaw, costmap, False, self.new_owner(), params)
 
     def new_owner(self):
         with self.lock:
             self.owners += 1
             return self.owners
 
-    def execute(self, plan, goal, final_yaw, costmap, use_docking, owner):
-        """Publish the plan and send it to follow_path on behalf of `owner`; False when there is no follower."""
+    def execute(self, plan, goal, final_yaw, costmap, use_docking, owner, params):
+        """Publish the plan and send it to follow_path on behalf of `owner`; False when there is no follower.
+        Replans use the same planner params (the goal's tolerance)."""
         points, headings = plan
         msg = nav_common.path_message(points, self.p.global_frame, rospy.Time.now(), final_yaw, headings)
         self.plan_pub.publish(msg)
@@ -234,7 +301,7 @@ class PlannerNode:
             self.generation += 1
             generation = self.generation
             self.active = {'goal': goal, 'final_yaw': final_yaw, 'path': np.asarray(points), 'costmap': costmap,
-                           'docking': use_docking, 'owner': owner}
+                           'docking': use_docking, 'owner': owner, 'params': params}
         self.follow_client.send_goal(
             action_goal, done_cb=lambda state, result: self.on_follow_done(generation, owner, state, result),
             feedback_cb=self.on_follow_feedback)
@@ -259,13 +326,13 @@ class PlannerNode:
         """navigate action: plan, follow, replan (in on_map), until the follower's result."""
         owner = self.new_owner()
         try:
-            points, headings, target, gyaw, costmap = self.request_plan(None, goal.target, goal.tolerance,
-                                                                        goal.docking)
+            points, headings, target, gyaw, costmap, params = self.request_plan(None, goal.target,
+                                                                                goal.tolerance, goal.docking)
         except astar.PlanningError as err:
             rospy.logwarn('planner_node: navigate goal refused: %s', err)
             self.navigate_server.set_aborted(NavigateResult(success=False, reason=str(err)), str(err))
             return
-        if not self.execute((points, headings), target, gyaw, costmap, goal.docking, owner):
+        if not self.execute((points, headings), target, gyaw, costmap, goal.docking, owner, params):
             reason = 'no follow_path action server'
             self.navigate_server.set_aborted(NavigateResult(success=False, reason=reason), reason)
             return

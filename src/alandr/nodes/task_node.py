@@ -9,6 +9,8 @@
   sub suction/state (std_msgs/Bool)         holding()
   pub task/state (std_msgs/String, latched) the current state ("Done", "Failed: <reason>" at the end)
   pub task/markers (visualization_msgs/MarkerArray) the state as text over the robot, the target and approach pose
+  pub keep_out (geometry_msgs/PolygonStamped, latched, ~world_frame)  during SurveyBlock the block region grown by
+                                            ~keep_out_margin_m, for planner_node; an empty polygon afterwards
   srv suction/enable (std_srvs/SetBool, client)  off at the start of every mission (when offered)
 tf: ~global_frame (map) <- ~world_frame (world) and <- ~robot_frame (base_link); never /ground_truth.
 With ~auto_start the node runs one delivery at start-up, prints the result, judges it from ground truth
@@ -31,7 +33,7 @@ import rospy
 import tf2_geometry_msgs  # noqa: F401  (registers PointStamped with tf2)
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Point32, PolygonStamped, PoseStamped
 from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import Bool, String, UInt32
 from std_srvs.srv import SetBool
@@ -74,6 +76,8 @@ class TaskNodeParams:
     place_steps: int = 4               # Release tries the drop-off point first, then points on the way to the
     # shifted one in place_steps steps (the arm refuses an unreachable place point before any motion)
     survey: bool = True                # SurveyBlock: oblique looks from outside the block region first
+    keep_out_margin_m: float = 0.05    # SurveyBlock: the drives between stops keep the base's sides this far off the
+    # block region (< 0: no keep-out area)
     dock_checks: int = 12              # candidates per map pass checked for a docking plan before giving up
     view_before_place: bool = False    # viewpoints also before a drop-off approach over unknown cells
     server_silence_s: float = 60.0     # sim s without server status = gone (a dead one's connection drops at once)
@@ -527,6 +531,14 @@ class RosPorts:
         rospy.loginfo(f'task_node: survey of the block region from {len(plan.stops)} stops '
                       f'({plan.uncovered} of {plan.grid} grid points unseen)')
         grow = 0.1
+        if self.p.keep_out_margin_m >= 0.0:
+            # The drives between stops must not cross the block they look for. The planner keeps the robot's
+            # circumscribed radius off the area, the base's sides lie half its width from the path: the region
+            # grown by margin + half width - radius (scene1: shrunk by 0.07 m) keeps them the margin off it.
+            fp = self.node.robot.footprint
+            m = self.p.keep_out_margin_m + max(abs(fp[1]), abs(fp[3])) - self.node.robot.circumscribed_radius
+            self.node.set_keep_out([(r.x[0] - m, r.y[0] - m), (r.x[1] + m, r.y[0] - m), (r.x[1] + m, r.y[1] + m),
+                                    (r.x[0] - m, r.y[1] + m)])
         try:
             for stop in plan.stops:
                 self._check()
@@ -566,6 +578,7 @@ class RosPorts:
                     return Result(True, '', found)
             return Result(False, f'{NO_BLOB}: the survey ({len(plan.stops)} stops) did not see the block')
         finally:
+            self.node.set_keep_out([])
             goal = ArmGoal(type=ArmGoal.JOINTS, joints=[float(q) for q in self.node.grasp_planner.model.transit],
                            timeout=30.0)
             self._wait(self.node.arm, goal, 35.0, 'arm')
@@ -586,6 +599,7 @@ class TaskNode:
         self.tf_listener = tf2_ros.TransformListener(self.tf)
         self.state_pub = rospy.Publisher('task/state', String, queue_size=5, latch=True)
         self.marker_pub = rospy.Publisher('task/markers', MarkerArray, queue_size=2, latch=True)
+        self.keep_out_pub = rospy.Publisher('keep_out', PolygonStamped, queue_size=2, latch=True)
         rospy.Subscriber('map', OccupancyGrid, self._on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('suction/state', Bool, self._on_suction, queue_size=5)
         self.navigate = actionlib.SimpleActionClient('navigate', NavigateAction)
@@ -599,6 +613,14 @@ class TaskNode:
             rospy.Subscriber('sim/collisions', UInt32, self._on_collisions, queue_size=5)
             rospy.Subscriber('sim/start_pose', PoseStamped, self._on_start_pose, queue_size=2)
         self.publish_state('Idle')
+        self.set_keep_out([])   # none left over from a task_node that died during a survey
+
+    def set_keep_out(self, vertices):
+        """The area (x, y) vertices in ~world_frame, for planner_node's plans to keep clear of; [] clears it."""
+        msg = PolygonStamped()
+        msg.header.frame_id, msg.header.stamp = self.params.world_frame, rospy.Time.now()
+        msg.polygon.points = [Point32(x=x, y=y, z=0.0) for x, y in vertices]
+        self.keep_out_pub.publish(msg)
 
     def _on_collisions(self, msg):
         self.collisions = int(msg.data)

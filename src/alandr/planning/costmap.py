@@ -3,7 +3,9 @@
 
 Steps (after costmap_2d's static + inflation layers):
 
-1. Classify cells: -1 is unknown, values >= ``occupied_threshold`` (0..100) are occupied, the rest free.
+1. Classify cells: -1 is unknown, values >= ``occupied_threshold`` (0..100) are occupied, the rest free. Cells of
+   the optional keep-out polygons (whose centre lies inside one, or which its outline crosses) count as occupied,
+   so the robot keeps its radius clear of them too (an area the lidar cannot see, e.g. where a small block lies).
 2. Euclidean distance transform (OpenCV ``distanceTransform``, exact L2) from every cell to the nearest occupied
    cell centre, in metres.
 3. Lethal = occupied, or closer to an obstacle than the robot's circumscribed radius (the robot may be in any
@@ -70,7 +72,8 @@ class Costmap:
     (5, 14)
     """
 
-    def __init__(self, grid, resolution, origin=(0.0, 0.0), params=None):
+    def __init__(self, grid, resolution, origin=(0.0, 0.0), params=None, keep_out=()):
+        """keep_out: polygons, each a sequence of >= 3 (x, y) vertices in the costmap's frame (m)."""
         self.params = params if params is not None else CostmapParams()
         self.params.validate()
         grid = np.asarray(grid)
@@ -91,7 +94,11 @@ class Costmap:
         self.robot_radius = (p.robot_radius_m if p.robot_radius_m is not None
                              else load_robot().circumscribed_radius)
         self.unknown = self.grid < 0
-        self.occupied = self.grid >= int(p.occupied_threshold)
+        self.keep_out_polygons = [np.asarray(poly, dtype=np.float64).reshape(-1, 2) for poly in keep_out]
+        self.keep_out = np.zeros(self.grid.shape, bool)
+        for poly in self.keep_out_polygons:
+            self.keep_out |= self.polygon_cells(poly)
+        self.occupied = (self.grid >= int(p.occupied_threshold)) | self.keep_out
         not_occupied = (~self.occupied).astype(np.uint8)
         if self.occupied.any():
             self.distance = cv2.distanceTransform(not_occupied, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(
@@ -138,6 +145,41 @@ class Costmap:
         if not self.in_bounds(col, row):
             return 0.0
         return float(self.distance[row, col])
+
+    def polygon_cells(self, polygon):
+        """Mask of the cells whose centre lies inside `polygon` ((N, 2) vertices, m; even-odd rule) or which its
+        outline crosses (sampled every quarter cell), so that a polygon thinner than a cell still marks cells."""
+        poly = np.asarray(polygon, dtype=np.float64).reshape(-1, 2)
+        if len(poly) < 3 or not np.isfinite(poly).all():
+            raise ValueError(f'a keep-out polygon needs >= 3 finite vertices, got {poly.tolist()}')
+        mask = np.zeros((self.height, self.width), bool)
+        c0, r0 = self.world_to_cell(*poly.min(axis=0))
+        c1, r1 = self.world_to_cell(*poly.max(axis=0))
+        c0, r0, c1, r1 = max(c0, 0), max(r0, 0), min(c1, self.width - 1), min(r1, self.height - 1)
+        if c0 > c1 or r0 > r1:
+            return mask  # wholly outside the map
+        rows, cols = np.mgrid[r0:r1 + 1, c0:c1 + 1]
+        x, y = self.origin[0] + (cols + 0.5) * self.resolution, self.origin[1] + (rows + 0.5) * self.resolution
+        inside = np.zeros(x.shape, bool)
+        for (ax, ay), (bx, by) in zip(poly, np.roll(poly, -1, axis=0)):
+            crosses = (ay > y) != (by > y)
+            with np.errstate(divide='ignore', invalid='ignore'):
+                inside ^= crosses & (x < ax + (y - ay) * (bx - ax) / (by - ay))
+        mask[r0:r1 + 1, c0:c1 + 1] = inside
+        for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+            n = int(np.ceil(np.hypot(*(b - a)) / (0.25 * self.resolution))) + 1
+            pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+            ec = np.floor((pts[:, 0] - self.origin[0]) / self.resolution).astype(int)
+            er = np.floor((pts[:, 1] - self.origin[1]) / self.resolution).astype(int)
+            ok = (ec >= 0) & (er >= 0) & (ec < self.width) & (er < self.height)
+            mask[er[ok], ec[ok]] = True
+        return mask
+
+    def without_keep_out(self):
+        """The same map and parameters without keep-out polygons (self when it has none)."""
+        if not self.keep_out_polygons:
+            return self
+        return Costmap(self.grid, self.resolution, self.origin, self.params)
 
     # Search helpers ----------------------------------------------------------------------------------------------
     def components(self):
