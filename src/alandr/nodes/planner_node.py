@@ -98,7 +98,7 @@ class PlannerNode:
         self.map_msg = None
         self.keep_out = []  # polygons ((N, 2) arrays) in ~global_frame
         self.costmap_lock = threading.Lock()  # one costmap rebuild at a time (map and keep_out callbacks)
-        self.active = None  # the executing goal: dict(goal, final_yaw, path, costmap, docking, owner)
+        self.active = None  # the executing goal: dict(goal, final_yaw, path, costmap, docking, owner, params)
         self.generation = 0  # counts follow_path goals sent; callbacks of older ones are ignored
         self.owners = 0  # counts goals (navigate or move_base_simple); replans keep the owner
         self.outcome = None  # (owner, succeeded, reason) of the last finished goal
