@@ -95,7 +95,10 @@ class SimCheck(unittest.TestCase):
         gaps = [b - a for a, b in zip(stamps, stamps[1:])]
         for gap in gaps:
             self.assertAlmostEqual(gap, 0.1, delta=1e-6, msg=f'scan stamps {stamps}')
-        self.assertLessEqual(stamps[-1], self.sim_now() + 1e-9)
+        # Not stamped in the future: the checker's /clock may arrive after the scan (another topic), so wait up to 1 s
+        # of wall time (4 s of sim time at rate 4) for it to catch up with the stamp.
+        wait_for(lambda: self.sim_now() >= stamps[-1] - 1e-9, f'/clock to reach the last scan stamp {stamps[-1]}',
+                 timeout=1.0)
 
     def test_1_scan_rate_is_10_hz_of_sim_time(self):
         """Scans received over 20 s of sim time: 10 +- 1 Hz (the hztest measure, by receipt, in sim time)."""

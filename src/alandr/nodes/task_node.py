@@ -76,8 +76,8 @@ class TaskNodeParams:
     place_steps: int = 4               # Release tries the drop-off point first, then points on the way to the
     # shifted one in place_steps steps (the arm refuses an unreachable place point before any motion)
     survey: bool = True                # SurveyBlock: oblique looks from outside the block region first
-    keep_out_margin_m: float = 0.05    # SurveyBlock: the drives between stops keep the base's sides this far off the
-    # block region (< 0: no keep-out area)
+    keep_out_margin_m: float = 0.05    # SurveyBlock: plans keep the robot's circle off the block region grown by
+    # this (< 0: no keep-out area)
     dock_checks: int = 12              # candidates per map pass checked for a docking plan before giving up
     view_before_place: bool = False    # viewpoints also before a drop-off approach over unknown cells
     server_silence_s: float = 60.0     # sim s without server status = gone (a dead one's connection drops at once)
@@ -532,11 +532,9 @@ class RosPorts:
                       f'({plan.uncovered} of {plan.grid} grid points unseen)')
         grow = 0.1
         if self.p.keep_out_margin_m >= 0.0:
-            # The drives between stops must not cross the block they look for. The planner keeps the robot's
-            # circumscribed radius off the area, the base's sides lie half its width from the path: the region
-            # grown by margin + half width - radius (scene1: shrunk by 0.07 m) keeps them the margin off it.
-            fp = self.node.robot.footprint
-            m = self.p.keep_out_margin_m + max(abs(fp[1]), abs(fp[3])) - self.node.robot.circumscribed_radius
+            # The drives between stops must not cross the block they look for: the planner keeps the robot's
+            # circumscribed circle, which holds the footprint in every heading, off the region grown by the margin.
+            m = self.p.keep_out_margin_m
             self.node.set_keep_out([(r.x[0] - m, r.y[0] - m), (r.x[1] + m, r.y[0] - m), (r.x[1] + m, r.y[1] + m),
                                     (r.x[0] - m, r.y[1] + m)])
         try:
