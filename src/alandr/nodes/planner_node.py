@@ -305,6 +305,11 @@ class PlannerNode:
         self.follow_client.send_goal(
             action_goal, done_cb=lambda state, result: self.on_follow_done(generation, owner, state, result),
             feedback_cb=self.on_follow_feedback)
+        with self.lock:
+            current, active = self.costmap, self.active
+        if self.p.replan and current is not costmap and active is not None and active['owner'] == owner:
+            # A keep-out area or map that arrived while this plan was being made: its check found no active goal.
+            self.check_replan(current, active)
         return True
 
     def on_follow_feedback(self, feedback):
