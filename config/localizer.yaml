@@ -4,7 +4,7 @@
 
 # Filter
 min_particles: 300
-max_particles: 5000
+max_particles: 10000        # global localisation: twice amcl's default (scene1 has near-symmetric corners)
 kld_err: 0.01
 kld_z: 0.99
 update_min_d: 0.05           # m of travel between filter updates
@@ -13,6 +13,7 @@ resample_interval: 1
 resample_min_ess: 0.0        # not in amcl: resample only below this fraction of effective particles (0: off)
 recovery_alpha_slow: 0.001   # > 0 with recovery_alpha_fast: random particles when the fit drops (kidnapping)
 recovery_alpha_fast: 0.1
+recovery_min_fraction: 0.3   # not in amcl: dead band of the random fraction; the sim's fit dips far less than real logs'
 transform_tolerance: 0.1     # s, map -> odom is stamped this far ahead
 save_pose_rate: 0.5          # Hz, the estimate is written back to ~initial_pose_* / ~initial_cov_*
 

@@ -8,7 +8,9 @@ Parameters (private, set with <param> in the .test file):
   tracking: ~duration_s (60) of driving; every /amcl_pose within ~max_error_m (0.05) and ~max_yaw_error_deg (2);
             ~report_file: when set, one line per estimate (t, estimate x y yaw, truth x y yaw, errors m deg)
   global:   ~trials (10) calls of /global_localization, each followed by ~trial_s (30) s of driving; at least
-            ~min_converged (9) end within ~converged_m (0.10) of ground truth
+            ~min_converged (9) end within ~converged_m (0.10) of ground truth. With ~from_start (true) every trial
+            starts at ~start_x/_y/_yaw (the robot is teleported back there first), like runs with ten seeds;
+            false chains the trials along the loop, each starting where the last one ended
   kidnap:   after ~kidnap_after_s (10) s the robot is teleported (sim/set_robot_pose) to ~kidnap_x/_y/_yaw; the
             estimate must be back within ~converged_m within ~recover_s (60) s of driving
 The test drives the robot with a waypoint follower on /ground_truth, so that the drive does not depend on the
@@ -181,14 +183,33 @@ class LocalizationTest(unittest.TestCase):
             err = (math.hypot(last[1] - gt[0], last[2] - gt[1]), abs(angle_diff(last[3], gt[2])))
         return err
 
+    def teleport(self, pose):
+        """Puts the robot at `pose` (sim/set_robot_pose) and waits until ground truth shows it there (within 0.1 m: the
+        driver may already be moving it on)."""
+        rospy.wait_for_service('sim/set_robot_pose', 30.0)
+        res = rospy.ServiceProxy('sim/set_robot_pose', SetRobotPose)(*pose)
+        self.assertTrue(res.success, res.message)
+        wait_for(lambda: math.hypot(self.truth.latest()[0] - pose[0], self.truth.latest()[1] - pose[1]) < 0.1,
+                 f'ground truth at the teleport target {pose}', 30.0, poll_s=0.05)
+
     def check_global(self):
         trials = rospy.get_param('~trials', 10)
         trial_s = rospy.get_param('~trial_s', 30.0)
         converged_m = rospy.get_param('~converged_m', 0.10)
+        from_start = rospy.get_param('~from_start', True)
+        start = tuple(rospy.get_param('~start_' + k) for k in ('x', 'y', 'yaw')) if from_start else None
         rospy.wait_for_service('global_localization', 30.0)
         global_localization = rospy.ServiceProxy('global_localization', Empty)
         converged = 0
         for k in range(trials):
+            if from_start and k > 0:
+                # Each trial is a global localisation from the start pose, as a fresh run with another seed would be:
+                # the driver stops, the robot is put back and the next scans see it there before the call.
+                self.driver.enabled = False
+                self.teleport(start)
+                self.drive_for(0.5, 30.0)
+                self.driver.index = 0
+                self.driver.enabled = True
             global_localization()
             self.drive_for(trial_s, 60.0)
             err = self.final_error()
@@ -196,6 +217,8 @@ class LocalizationTest(unittest.TestCase):
             rospy.loginfo('global localisation trial %d: final error %.3f m (estimate %.2f %.2f %.2f, truth %.2f %.2f '
                           '%.2f)', k, err[0], last[1], last[2], last[3], truth[0], truth[1], truth[2])
             converged += err[0] <= converged_m
+        rospy.loginfo('global localisation: %d of %d trials converged (from the start pose: %s)', converged, trials,
+                      from_start)
         self.assertGreaterEqual(converged, rospy.get_param('~min_converged', 9),
                                 f'{converged} of {trials} global localisations converged')
 
@@ -203,11 +226,8 @@ class LocalizationTest(unittest.TestCase):
         converged_m = rospy.get_param('~converged_m', 0.10)
         self.drive_for(rospy.get_param('~kidnap_after_s', 10.0), 60.0)
         self.assertLess(self.final_error()[0], converged_m, 'not localised before the kidnapping')
-        rospy.wait_for_service('sim/set_robot_pose', 30.0)
-        target = (rospy.get_param('~kidnap_x', -3.3), rospy.get_param('~kidnap_y', 1.0),
-                  rospy.get_param('~kidnap_yaw', -2.0))
-        res = rospy.ServiceProxy('sim/set_robot_pose', SetRobotPose)(*target)
-        self.assertTrue(res.success, res.message)
+        self.teleport((rospy.get_param('~kidnap_x', -3.3), rospy.get_param('~kidnap_y', 1.0),
+                       rospy.get_param('~kidnap_yaw', -2.0)))
         t_kidnap = rospy.get_time()
         self.driver.nearest()
         recover_s = rospy.get_param('~recover_s', 60.0)
