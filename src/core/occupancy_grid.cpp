@@ -3,6 +3,10 @@
 
 #include <sys/mman.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -107,7 +111,8 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams&
     }
   }
   lut_scale_ = static_cast<float>(LUT_STEPS_PER_UNIT);
-  const int half = static_cast<int>(std::ceil(params.logodds_clamp * LUT_STEPS_PER_UNIT));
+  // One spare entry on each side: walkFree indexes the table without a bounds test.
+  const int half = static_cast<int>(std::ceil(params.logodds_clamp * LUT_STEPS_PER_UNIT)) + 1;
   lut_.resize(static_cast<size_t>(2 * half + 1));
   for (int k = -half; k <= half; ++k)
   {
@@ -155,25 +160,42 @@ void OccupancyGrid::splat(int index, float delta)
 {
   const int sx = limits_.sizeX(), sy = limits_.sizeY();
   const int x = index % sx, y = index / sx;
-  const int sat_max = static_cast<int>(sat_lut_.size()) - 1;
-  for (int dy = -2; dy <= 2; ++dy)
+  const float* sat = sat_lut_.data();
+  const float sat_max = static_cast<float>(sat_lut_.size() - 1);
+  // The kernel window clipped to the grid once, so that the cell loop has no bounds test.
+  const int dx_lo = std::max(-2, -x), dx_hi = std::min(2, sx - 1 - x);
+  const int dy_lo = std::max(-2, -y), dy_hi = std::min(2, sy - 1 - y);
+  // Per cell: S = max(0, S + delta * kernel), match = sat_lut[min(S * SAT_STEPS + 0.5, last entry)] (S >= 0, so the
+  // truncation is the rounding and the minimum may be taken before it).
+  for (int dy = dy_lo; dy <= dy_hi; ++dy)
   {
-    const int yy = y + dy;
-    if (yy < 0 || yy >= sy)
+    const size_t row = static_cast<size_t>(y + dy) * static_cast<size_t>(sx) + static_cast<size_t>(x);
+    float* sum = field_sum_.data() + row;
+    float* match = match_.data() + row;
+    const float* k = kernel_[dy + 2] + 2;
+    int dx = dx_lo;
+#if defined(__SSE2__)
+    if (dx_hi - dx_lo == 4)
     {
-      continue;
-    }
-    for (int dx = -2; dx <= 2; ++dx)
-    {
-      const int xx = x + dx;
-      if (xx < 0 || xx >= sx)
+      // The first four cells of the row in SSE2 lanes, the same operations in the same order as the scalar loop.
+      const __m128 added = _mm_add_ps(_mm_loadu_ps(sum + dx), _mm_mul_ps(_mm_set1_ps(delta), _mm_loadu_ps(k + dx)));
+      const __m128 s4 = _mm_max_ps(added, _mm_setzero_ps());
+      _mm_storeu_ps(sum + dx, s4);
+      const __m128 scaled = _mm_add_ps(_mm_mul_ps(s4, _mm_set1_ps(SAT_STEPS)), _mm_set1_ps(0.5f));
+      alignas(16) int32_t idx[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm_cvttps_epi32(_mm_min_ps(scaled, _mm_set1_ps(sat_max))));
+      for (int j = 0; j < 4; ++j)
       {
-        continue;
+        match[dx + j] = sat[idx[j]];
       }
-      const size_t i = static_cast<size_t>(yy * sx + xx);
-      float& sum = field_sum_[i];
-      sum = std::max(0.0f, sum + delta * kernel_[dy + 2][dx + 2]);
-      match_[i] = sat_lut_[static_cast<size_t>(std::min(sat_max, static_cast<int>(sum * SAT_STEPS + 0.5f)))];
+      dx += 4;
+    }
+#endif
+    for (; dx <= dx_hi; ++dx)
+    {
+      const float s = std::max(0.0f, sum[dx] + delta * k[dx]);
+      sum[dx] = s;
+      match[dx] = sat[static_cast<int>(std::min(s * SAT_STEPS + 0.5f, sat_max))];
     }
   }
 }
@@ -207,108 +229,18 @@ void OccupancyGrid::updateOccupied(int index)
 
 void OccupancyGrid::integrateRay(const Eigen::Vector2d& from_map, const Eigen::Vector2d& to_map, bool hit)
 {
-  int x0 = static_cast<int>(std::floor(from_map.x()));
-  int y0 = static_cast<int>(std::floor(from_map.y()));
+  const int x0 = static_cast<int>(std::floor(from_map.x()));
+  const int y0 = static_cast<int>(std::floor(from_map.y()));
   const int x1 = static_cast<int>(std::floor(to_map.x()));
   const int y1 = static_cast<int>(std::floor(to_map.y()));
   const int sx = limits_.sizeX(), sy = limits_.sizeY();
-  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-  const int stepx = x0 < x1 ? 1 : -1, stepy = y0 < y1 ? 1 : -1;
-  // Both ends inside (the usual case, the map grows ahead of the scan): no bounds test per cell.
-  const bool inside = x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy && x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy;
-  // Members copied to locals: the float stores into cells could alias them and would force a reload per cell.
-  const float clamp = static_cast<float>(params_.logodds_clamp);
-  const float l_free = l_free_, lut_scale = lut_scale_;
-  const int half = static_cast<int>(lut_.size() / 2);
-  const int lut_max = static_cast<int>(lut_.size()) - 1;
-  const float* lut = lut_.data();
-  const uint32_t mark = scan_mark_;
-  const bool smooth = params_.smooth_match_field;
-  Cell* cells = cells_.data();
-  float* match = match_.data();
-  // Free update of one crossed cell (hot spot of the map update). A cell already at the clamp keeps its value, and
-  // then neither the matching field nor its cache line is touched.
-  auto free_cell = [&](int i)
+  if (params_.smooth_match_field)
   {
-    Cell& c = cells[i];
-    if ((c.mark | 1u) == (mark | 1u))
-    {
-      return;
-    }
-    c.mark = mark;
-    const float l = std::max(-clamp, c.logodds + l_free);
-    if (l == c.logodds)
-    {
-      return;
-    }
-    if (smooth)
-    {
-      if (c.logodds > 0.0f)
-      {
-        setLogOdds(i, c, l);  // the occupied part changes: update the matching field
-      }
-      else
-      {
-        c.logodds = l;
-      }
-    }
-    else
-    {
-      c.logodds = l;
-      const int k = static_cast<int>(l * lut_scale + (l >= 0.0f ? 0.5f : -0.5f)) + half;
-      match[i] = lut[std::min(lut_max, std::max(0, k))];
-    }
-  };
-  int err = dx + dy;
-  // Bresenham (all-octant form): visits every cell from the sensor cell up to, excluding, the end cell. Along the
-  // major axis it steps every time (x when dx >= |dy|, else y), so with both ends inside the loop below runs on a
-  // linear index with one data-dependent step, visiting exactly the cells of the general loop.
-  if (inside)
-  {
-    int i = y0 * sx + x0;
-    const int di = stepx, dj = stepy * sx;
-    if (dx >= -dy)
-    {
-      for (int k = 0; k < dx; ++k)
-      {
-        free_cell(i);
-        // Minor step without a branch: its pattern along the line defeats the branch predictor.
-        const int minor = -static_cast<int>(2 * err <= dx);
-        err += dy + (dx & minor);
-        i += di + (dj & minor);
-      }
-    }
-    else
-    {
-      for (int k = 0; k < -dy; ++k)
-      {
-        free_cell(i);
-        const int minor = -static_cast<int>(2 * err >= dy);
-        err += dx + (dy & minor);
-        i += dj + (di & minor);
-      }
-    }
+    walkFree<true>(x0, y0, x1, y1);
   }
   else
   {
-    while (!(x0 == x1 && y0 == y1))
-    {
-      if (x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy)
-      {
-        free_cell(y0 * sx + x0);
-      }
-      const int e2 = 2 * err;
-      if (e2 >= dy)
-      {
-        err += dy;
-        x0 += stepx;
-      }
-      if (e2 <= dx)
-      {
-        err += dx;
-        y0 += stepy;
-      }
-    }
+    walkFree<false>(x0, y0, x1, y1);
   }
   if (x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy)
   {
@@ -319,6 +251,110 @@ void OccupancyGrid::integrateRay(const Eigen::Vector2d& from_map, const Eigen::V
     else
     {
       updateFree(y1 * sx + x1);
+    }
+  }
+}
+
+template <bool SMOOTH>
+void OccupancyGrid::walkFree(int x0, int y0, int x1, int y1)
+{
+  const int sx = limits_.sizeX(), sy = limits_.sizeY();
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
+  const int stepx = x0 < x1 ? 1 : -1, stepy = y0 < y1 ? 1 : -1;
+  // Both ends inside (the usual case, the map grows ahead of the scan): no bounds test per cell.
+  const bool inside = x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy && x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy;
+  // Members copied to locals: the float stores into cells could alias them and would force a reload per cell.
+  const float low = -static_cast<float>(params_.logodds_clamp);
+  const float l_free = l_free_, lut_scale = lut_scale_;
+  // |l| <= clamp here, and the table has a spare entry beyond round(clamp * lut_scale) on each side, so the index
+  // needs no bounds test (probabilityOf's rounding: half away from zero).
+  const float* lut_mid = lut_.data() + lut_.size() / 2;
+  const uint32_t mark = scan_mark_;
+  Cell* cells = cells_.data();
+  float* match = match_.data();
+  // Free update of one crossed cell (hot spot of the map update). A cell already at the clamp keeps its value, and
+  // then neither the matching field nor its cache line is touched.
+  auto free_cell = [&](ptrdiff_t i)
+  {
+    Cell& c = cells[i];
+    if ((c.mark | 1u) == (mark | 1u))
+    {
+      return;
+    }
+    c.mark = mark;
+    const float old = c.logodds;
+    const float l = std::max(low, old + l_free);
+    if (l == old)
+    {
+      return;
+    }
+    if (SMOOTH)
+    {
+      if (old > 0.0f)
+      {
+        setLogOdds(static_cast<int>(i), c, l);  // the occupied part changes: update the matching field
+      }
+      else
+      {
+        c.logodds = l;
+      }
+    }
+    else
+    {
+      c.logodds = l;
+      match[i] = lut_mid[static_cast<int>(l * lut_scale + std::copysign(0.5f, l))];
+    }
+  };
+  int err = dx + dy;
+  // Bresenham (all-octant form): visits every cell from the sensor cell up to, excluding, the end cell. Along the
+  // major axis it steps every time (x when dx >= |dy|, else y), so with both ends inside the loop below runs on a
+  // linear index with one data-dependent step, visiting exactly the cells of the general loop. The minor step is
+  // taken without a branch (its pattern along the line defeats the branch predictor): the test on err is kept as
+  // the sign of f, whose arithmetic shift is the all-ones mask of the step.
+  if (inside)
+  {
+    ptrdiff_t i = static_cast<ptrdiff_t>(y0) * sx + x0;
+    const ptrdiff_t di = stepx, dj = static_cast<ptrdiff_t>(stepy) * sx;
+    if (dx >= -dy)
+    {
+      int f = 2 * err - dx - 1;  // < 0 exactly when 2 err <= dx
+      for (int k = 0; k < dx; ++k)
+      {
+        free_cell(i);
+        const int minor = f >> 31;
+        f += 2 * dy + (2 * dx & minor);
+        i += di + (dj & minor);
+      }
+    }
+    else
+    {
+      int f = dy - 1 - 2 * err;  // < 0 exactly when 2 err >= dy
+      for (int k = 0; k < -dy; ++k)
+      {
+        free_cell(i);
+        const int minor = f >> 31;
+        f -= 2 * dx + (2 * dy & minor);
+        i += dj + (di & minor);
+      }
+    }
+    return;
+  }
+  while (!(x0 == x1 && y0 == y1))
+  {
+    if (x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy)
+    {
+      free_cell(y0 * sx + x0);
+    }
+    const int e2 = 2 * err;
+    if (e2 >= dy)
+    {
+      err += dy;
+      x0 += stepx;
+    }
+    if (e2 <= dx)
+    {
+      err += dx;
+      y0 += stepy;
     }
   }
 }

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Grid geometry (cell centres, borders, out of range), log-odds update counts, once-per-scan rule, growth.
+// Grid geometry (cell centres, borders, out of range), log-odds update counts, once-per-scan rule, the ray walk
+// against a textbook Bresenham, the matching cache, growth.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <utility>
 
 #include "alandr/grid/occupancy_grid.h"
 #include "alandr/slam/multi_res_map.h"
@@ -89,6 +92,85 @@ TEST(OccupancyGrid, RayMarksCrossedCellsFreeAndEndCellOccupied)
   EXPECT_EQ(v[static_cast<size_t>(g.index(10, 2))], 100);
   EXPECT_EQ(v[static_cast<size_t>(g.index(3, 2))], 0);
   EXPECT_EQ(v[static_cast<size_t>(g.index(3, 0))], -1);
+}
+
+// Textbook all-octant Bresenham: the cells from (x0, y0) up to, excluding, (x1, y1).
+std::set<std::pair<int, int>> bresenhamCells(int x0, int y0, int x1, int y1)
+{
+  std::set<std::pair<int, int>> out;
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0), sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy;
+  while (!(x0 == x1 && y0 == y1))
+  {
+    out.insert({x0, y0});
+    const int e2 = 2 * err;
+    if (e2 >= dy)
+    {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx)
+    {
+      err += dx;
+      y0 += sy;
+    }
+  }
+  return out;
+}
+
+TEST(OccupancyGrid, RayWalkVisitsTheBresenhamCellsInEveryOctant)
+{
+  // Rays from inside the grid to end points all around it, inside (the fast linear-index walk) and outside (the
+  // clipped walk), with and without the smoothed matching field: exactly the Bresenham cells inside the grid are
+  // freed once, the end cell is occupied when inside, and nothing else is touched.
+  const int n = 24;
+  for (bool smooth : {false, true})
+  {
+    OccupancyGridParams p;
+    p.smooth_match_field = smooth;
+    for (int ex = -10; ex <= n + 9; ex += 3)
+    {
+      for (int ey = -10; ey <= n + 9; ey += 3)
+      {
+        OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), n, n), p);
+        g.beginScan();
+        g.integrateRay(Eigen::Vector2d(11.3, 12.7), Eigen::Vector2d(ex + 0.6, ey + 0.2), true);
+        const auto free_cells = bresenhamCells(11, 12, ex, ey);
+        for (int y = 0; y < n; ++y)
+        {
+          for (int x = 0; x < n; ++x)
+          {
+            const bool end = x == ex && y == ey;
+            const float expect = end ? g.logOddsOccupied() : free_cells.count({x, y}) ? g.logOddsFree() : 0.0f;
+            ASSERT_FLOAT_EQ(g.logOdds(x, y), expect)
+                << "ray to (" << ex << ", " << ey << "), cell (" << x << ", " << y << "), smooth " << smooth;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(OccupancyGrid, MatchValueFollowsTheProbabilityThroughFreeUpdates)
+{
+  // Hector's matching field (not smoothed) is the cell probability: it must stay equal to it when free updates
+  // drive a cell down from occupied (positive log-odds), through zero, to the clamp.
+  OccupancyGridParams p;
+  p.logodds_clamp = 3.0;
+  OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 12, 3), p);
+  for (int k = 0; k < 3; ++k)
+  {
+    g.beginScan();
+    g.integrateRay(Eigen::Vector2d(0.5, 1.5), Eigen::Vector2d(10.5, 1.5), true);
+  }
+  for (int k = 0; k < 20; ++k)
+  {
+    g.beginScan();
+    g.integrateRay(Eigen::Vector2d(0.5, 1.5), Eigen::Vector2d(11.5, 1.5), true);
+    EXPECT_FLOAT_EQ(g.matchValue(10, 1), g.probability(10, 1)) << "after " << k + 1 << " free crossings";
+    EXPECT_FLOAT_EQ(g.matchValue(3, 1), g.probability(3, 1));
+  }
+  EXPECT_FLOAT_EQ(g.logOdds(10, 1), -3.0f) << "driven to the clamp";
 }
 
 TEST(OccupancyGrid, GrowKeepsContentsInPlace)

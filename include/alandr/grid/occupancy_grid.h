@@ -149,6 +149,9 @@ private:
     return lut_[static_cast<size_t>(std::min(static_cast<int>(lut_.size()) - 1, std::max(0, k)))];
   }
   void setLogOdds(int index, Cell& c, float l);
+  /// Free update of the cells from (x0, y0) up to, excluding, (x1, y1) (integrateRay's steps 1-2).
+  template <bool SMOOTH>
+  void walkFree(int x0, int y0, int x1, int y1);
   void splat(int index, float delta);
 
   MapLimits limits_;
