@@ -164,32 +164,38 @@ MapExtentEvent MultiResMap::integrate(const std::vector<Eigen::Vector2d>& points
     const Eigen::Vector2d a = world.front() - from, b = world.back() - from;
     dtheta = std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) / static_cast<double>(n - 1);
   }
-  std::vector<double>& ranges = range_buffer_;
-  ranges.resize(n);
-  for (size_t i = 0; i < n; ++i)
+  // The fraction of each ray skipped on the finest level (2 << j = 2^(j+1)). A level's cells are 2^l times larger, so
+  // its fraction is 2^l times this one (a power-of-two scale: the same number as computing it from that level's
+  // resolution).
+  std::vector<double>& skip_fraction = skip_buffer_;
+  skip_fraction.assign(n, 0.0);
+  if (dtheta > 1e-6)
   {
-    ranges[i] = (world[i] - from).norm();
-  }
-  for (auto& g : grids_)
-  {
-    g->beginScan();
-    const double res = g->limits().resolution();
-    const Eigen::Vector2d from_map = g->limits().worldToMap(from);
     for (size_t i = 0; i < n; ++i)
     {
-      const Eigen::Vector2d to_map = g->limits().worldToMap(world[i]);
-      double skip = 0.0;
-      if (dtheta > 1e-6 && ranges[i] > 0.0)
+      const double range = (world[i] - from).norm();
+      int j = 0;
+      while (j < 8 && ((i >> j) & 1u) == 0u)
       {
-        int j = 0;
-        while (j < 8 && ((i >> j) & 1u) == 0u)
-        {
-          ++j;
-        }
-        skip = j >= 8 ? 0.0 : 0.7 * res / (dtheta * static_cast<double>(2 << j));  // = ldexp(dtheta, j + 1)
+        ++j;
       }
-      const double t0 = std::min(1.0, skip / std::max(ranges[i], 1e-9));
-      g->integrateRay(from_map + t0 * (to_map - from_map), to_map, true);
+      if (range > 0.0 && j < 8)
+      {
+        skip_fraction[i] = 0.7 * res / (dtheta * static_cast<double>(2 << j)) / std::max(range, 1e-9);
+      }
+    }
+  }
+  for (size_t l = 0; l < grids_.size(); ++l)
+  {
+    grid::OccupancyGrid& g = *grids_[l];
+    g.beginScan();
+    const Eigen::Vector2d from_map = g.limits().worldToMap(from);
+    const double scale = static_cast<double>(1u << l);
+    for (size_t i = 0; i < n; ++i)
+    {
+      const Eigen::Vector2d to_map = g.limits().worldToMap(world[i]);
+      const double t0 = std::min(1.0, skip_fraction[i] * scale);
+      g.integrateRay(from_map + t0 * (to_map - from_map), to_map, true);
     }
   }
   ev.limits = grids_.front()->limits();

@@ -77,7 +77,7 @@ private:
   // Per-scan scratch space, kept to avoid allocations in the per-scan path (contents meaningless between calls).
   mutable std::vector<Eigen::Vector2d> sparse_buffer_;
   std::vector<Eigen::Vector2d> world_buffer_;
-  std::vector<double> range_buffer_;
+  std::vector<double> skip_buffer_;
 };
 }  // namespace slam
 }  // namespace alandr
