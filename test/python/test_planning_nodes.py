@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Node-side helpers of the navigation nodes, without a ROS master: action classes, map and path conversions, tf."""
+"""Node-side helpers of the navigation nodes, without a ROS master: action classes, the goal client, map and path
+conversions, tf."""
 import math
 
 import numpy as np
@@ -92,3 +93,31 @@ def test_a_start_inside_the_keep_out_area_plans_without_it():
     assert dropped and result.path[-1].tolist() == [2.8, 0.3]
     with pytest.raises(astar.PlanningError, match='goal_in_obstacle'):
         plan_keeping_out(lambda c: astar.plan(c, (0.3, 0.3), (1.5, 0.3)), cm)
+
+
+def test_goal_client_drops_late_callbacks_of_a_replaced_goal(monkeypatch):
+    """GoalClient: the status and feedback of a replaced goal are dropped without an ERROR; those of the tracked
+    goal reach the stock SimpleActionClient."""
+    import types
+
+    import actionlib
+    from alandr.nodes.action_client import GoalClient
+
+    forwarded, errors = [], []
+    monkeypatch.setattr(actionlib.SimpleActionClient, '_handle_transition', lambda self, gh: forwarded.append(gh))
+    monkeypatch.setattr(actionlib.SimpleActionClient, '_handle_feedback',
+                        lambda self, gh, fb: forwarded.append((gh, fb)))
+    monkeypatch.setattr(rospy, 'logerr', lambda *a, **k: errors.append(a))
+    client = GoalClient.__new__(GoalClient)  # no master: the callbacks alone
+    client.action_client = types.SimpleNamespace(ns='navigate')
+    tracked, replaced = object(), object()
+    client.gh = tracked
+    client._handle_transition(replaced)
+    client._handle_feedback(replaced, 'old feedback')
+    assert forwarded == [] and errors == []
+    client._handle_transition(tracked)
+    client._handle_feedback(tracked, 'feedback')
+    assert forwarded == [tracked, (tracked, 'feedback')]
+    client.gh = None  # stop_tracking_goal()
+    client._handle_transition(tracked)
+    assert len(forwarded) == 2 and errors == []

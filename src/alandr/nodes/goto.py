@@ -12,11 +12,11 @@ planner_node to talk to.
 import argparse
 import sys
 
-import actionlib
 import rospy
 from geometry_msgs.msg import PoseStamped
 
 from alandr.nodes import nav_common
+from alandr.nodes.action_client import GoalClient
 from alandr.msg import NavigateAction, NavigateGoal
 from alandr.planning.astar import PlanningError
 
@@ -33,7 +33,7 @@ def main(argv=None):
     parser.add_argument('--timeout', type=float, default=300.0, help='seconds (ROS time) to wait for the result')
     args = parser.parse_args(argv)
     rospy.init_node('goto', anonymous=True)
-    client = actionlib.SimpleActionClient('navigate', NavigateAction)
+    client = GoalClient('navigate', NavigateAction)
     if not client.wait_for_server(rospy.Duration(20.0)):
         print(f'goto: no {rospy.resolve_name("navigate")} action server (is planner_node running?)')
         return 3

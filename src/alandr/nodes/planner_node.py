@@ -42,6 +42,7 @@ from nav_msgs.srv import GetPlan, GetPlanResponse
 
 from alandr.msg import FollowPathAction, FollowPathGoal, NavigateAction, NavigateFeedback, NavigateResult
 from alandr.nodes import nav_common
+from alandr.nodes.action_client import GoalClient
 from alandr.planning import astar, docking
 from alandr.planning.costmap import Costmap, CostmapParams
 from alandr.robot import load_robot
@@ -105,7 +106,7 @@ class PlannerNode:
         self.plan_pub = rospy.Publisher('plan', Path, queue_size=1, latch=True)
         self.costmap_pub = (rospy.Publisher('~costmap', OccupancyGrid, queue_size=1, latch=True)
                             if self.p.publish_costmap else None)
-        self.follow_client = actionlib.SimpleActionClient('follow_path', FollowPathAction) if self.p.follow else None
+        self.follow_client = GoalClient('follow_path', FollowPathAction) if self.p.follow else None
         rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('move_base_simple/goal', PoseStamped, self.on_goal, queue_size=1)
         rospy.Subscriber('keep_out', PolygonStamped, self.on_keep_out, queue_size=1)

@@ -45,6 +45,7 @@ from alandr.msg import (ArmAction, ArmGoal, DeliverAction, DeliverFeedback, Deli
                         DeliverResult, NavigateAction,
                         NavigateGoal)
 from alandr.nodes import nav_common
+from alandr.nodes.action_client import GoalClient
 from alandr.planning.costmap import Costmap, CostmapParams
 from alandr.robot import load_robot
 from alandr.sim.world import load_world, resolve_world_path
@@ -600,8 +601,8 @@ class TaskNode:
         self.keep_out_pub = rospy.Publisher('keep_out', PolygonStamped, queue_size=2, latch=True)
         rospy.Subscriber('map', OccupancyGrid, self._on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('suction/state', Bool, self._on_suction, queue_size=5)
-        self.navigate = actionlib.SimpleActionClient('navigate', NavigateAction)
-        self.arm = actionlib.SimpleActionClient('arm', ArmAction)
+        self.navigate = GoalClient('navigate', NavigateAction)
+        self.arm = GoalClient('arm', ArmAction)
         from alandr.srv import LocateBlob
         self.locate = rospy.ServiceProxy('blob/locate', LocateBlob)
         self.server = actionlib.SimpleActionServer('deliver', DeliverAction, self._execute, auto_start=False)
@@ -841,7 +842,7 @@ def client_main(argv=None):
                         help="where the block is expected (world, m; default: the block region's centre)")
     args = parser.parse_args(argv)
     rospy.init_node('deliver', anonymous=True)
-    client = actionlib.SimpleActionClient('deliver', DeliverAction)
+    client = GoalClient('deliver', DeliverAction)
     if not client.wait_for_server(rospy.Duration(60.0)):
         print(f'deliver: no {rospy.resolve_name("deliver")} action server (is task_node running with '
               f'auto_start:=false?)')

@@ -578,7 +578,6 @@ class Worker:
                 raise TrialError(f'stack: no master with /use_sim_time on port {self.cfg["port"]} within '
                                  f'{self.cfg["startup_timeout"]:.0f} s', restart=True)
             time.sleep(0.5)
-        import actionlib
         import rospy
         import tf2_ros
         from geometry_msgs.msg import PoseWithCovarianceStamped
@@ -586,6 +585,7 @@ class Worker:
         from std_msgs.msg import UInt32
 
         from alandr.msg import DeliverAction, FollowPathActionGoal, FollowPathActionResult
+        from alandr.nodes.action_client import GoalClient
         from alandr.srv import GetBlockPose, ResetSim
         rospy.init_node('run_trials_worker', anonymous=True, disable_signals=True)
         self.tf = tf2_ros.Buffer(rospy.Duration(30.0))
@@ -596,7 +596,7 @@ class Worker:
         rospy.Subscriber('map', OccupancyGrid, self._on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('follow_path/goal', FollowPathActionGoal, self._on_follow_goal, queue_size=10)
         rospy.Subscriber('follow_path/result', FollowPathActionResult, self._on_follow_result, queue_size=10)
-        self.client = actionlib.SimpleActionClient('deliver', DeliverAction)
+        self.client = GoalClient('deliver', DeliverAction)
         self.reset = rospy.ServiceProxy('sim/reset', ResetSim)
         self.get_block = rospy.ServiceProxy('sim/get_block_pose', GetBlockPose)
         left = lambda: max(1.0, deadline - time.monotonic())  # noqa: E731
