@@ -47,7 +47,7 @@ def beam_angles(n):
     return -math.pi / 2.0, step
 
 
-def _same(a, b):
+def same_pose(a, b):
     return abs(a[0] - b[0]) < 1e-6 and abs(a[1] - b[1]) < 1e-6 and abs(normalize(a[2] - b[2])) < 1e-6
 
 
@@ -70,7 +70,7 @@ def read_carmen(lines):
                 p = (float(f[1]), float(f[2]), float(f[3]))
             except ValueError:
                 continue
-            if expect_reset and chained is not None and _same(p, last_ref):
+            if expect_reset and chained is not None and same_pose(p, last_ref):
                 anchor = p
             expect_reset = False
             last_odom = p
