@@ -52,6 +52,8 @@ void SlamParams::validate() const
   require(prior_still_trans_m >= 0.0, "prior_still_trans_m", prior_still_trans_m, "must be >= 0");
   require(match_max_correction_m > 0.0, "match_max_correction_m", match_max_correction_m, "must be > 0");
   require(match_max_correction_rad > 0.0, "match_max_correction_rad", match_max_correction_rad, "must be > 0");
+  require(match_max_correction_rad_per_rad >= 0.0, "match_max_correction_rad_per_rad", match_max_correction_rad_per_rad,
+          "must be >= 0");
   require(match_rotation_search >= 0.0, "match_rotation_search", match_rotation_search, "must be >= 0");
   require(match_rotation_search_step > 0.0, "match_rotation_search_step", match_rotation_search_step, "must be > 0");
   require(map_edge_margin >= 0.0, "map_edge_margin", map_edge_margin, "must be >= 0");
@@ -144,12 +146,14 @@ SlamUpdateResult HectorSlam::update(const ScanInput& scan)
 
   // (1) prediction
   Pose2D prediction = pose_;
-  bool still = false;  // the odometry reports no translation since the last scan
+  bool still = false;      // the odometry reports no translation since the last scan
+  double odom_turn = 0.0;  // |rotation| the odometry reports since the last scan (rad)
   if (have_scan_ && params_.use_odometry_prior && scan.has_odom && have_odom_)
   {
     const Pose2D odom_step = between(last_odom_, scan.odom_pose);
     prediction = compose(pose_, odom_step);
     still = translationNorm(odom_step) < params_.prior_still_trans_m;
+    odom_turn = std::abs(odom_step.theta);
   }
   r.prediction = prediction;
   if (scan.has_odom)
@@ -185,8 +189,9 @@ SlamUpdateResult HectorSlam::update(const ScanInput& scan)
     r.match = map_->match(still ? still_matcher_ : matcher_, scan.points_base, prediction, params_.match_iterations,
                           prediction, search);
     const Pose2D corr = between(prediction, r.match.pose);
-    const bool too_far = translationNorm(corr) > params_.match_max_correction_m ||
-                         std::abs(corr.theta) > params_.match_max_correction_rad;
+    const bool too_far =
+        translationNorm(corr) > params_.match_max_correction_m ||
+        std::abs(corr.theta) > params_.match_max_correction_rad + params_.match_max_correction_rad_per_rad * odom_turn;
     // (3) accept or fall back
     if (r.match.degenerate || too_far || r.match.score < params_.match_min_score)
     {

@@ -130,6 +130,7 @@ const std::map<std::string, Setter>& setters()
     dbl("prior_still_trans_m", &SlamParams::prior_still_trans_m);
     dbl("match_max_correction_m", &SlamParams::match_max_correction_m);
     dbl("match_max_correction_rad", &SlamParams::match_max_correction_rad);
+    dbl("match_max_correction_rad_per_rad", &SlamParams::match_max_correction_rad_per_rad);
     dbl("match_min_score", &SlamParams::match_min_score);
     dbl("match_rotation_search", &SlamParams::match_rotation_search);
     dbl("match_rotation_search_step", &SlamParams::match_rotation_search_step);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // HectorSlam processor: tracking with noisy odometry in a synthetic room, the initial pose, map update thresholds,
-// pause, too few points, time jumping back (reset) versus small backsteps (kept), map growth reported, bad params.
+// pause, too few points, time jumping back (reset) versus small backsteps (kept), map growth reported, the heading
+// correction limit on a turn, bad params.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -207,6 +208,32 @@ TEST(HectorSlam, StillOdometryHoldsTheTranslationOnlyWithTheStillPrior)
       last = slam.update(scanAt(truth, odom, 1.0 + 0.1 * k)).pose;
     }
     EXPECT_LT(std::hypot(last.x - truth.x, last.y - truth.y), 0.01) << "weight " << still_weight;
+  }
+}
+
+TEST(HectorSlam, HeadingCorrectionLimitGrowsWithTheOdometryTurn)
+{
+  // A turn on the spot of 0.9 rad that the odometry reports as 0.6 rad (sparse scans, a slipping wheel): the match
+  // corrects the heading by 0.3 rad, more than match_max_correction_rad (0.25). Without the per-rad term the right
+  // match is rejected and the odometry's heading kept; with it (0.25 + 0.5 * 0.6 rad) the match is taken.
+  for (const double per_rad : {0.0, 0.5})
+  {
+    SlamParams p;  // the sparse-log defaults: heading seeds on the coarsest level
+    p.map_size = 256;
+    p.match_max_correction_rad_per_rad = per_rad;
+    HectorSlam slam(p);
+    slam.update(scanAt(Pose2D(), Pose2D(), 0.0));
+    const auto r = slam.update(scanAt(Pose2D(0.0, 0.0, 0.9), Pose2D(0.0, 0.0, 0.6), 0.1));
+    if (per_rad > 0.0)
+    {
+      EXPECT_EQ(r.status, UpdateStatus::MATCHED) << r.message;
+      EXPECT_NEAR(r.pose.theta, 0.9, alandr::deg2rad(1.0));
+    }
+    else
+    {
+      EXPECT_EQ(r.status, UpdateStatus::REJECTED_MATCH) << r.message;
+      EXPECT_NEAR(r.pose.theta, 0.6, 1e-9) << "the odometry's heading is kept";
+    }
   }
 }
 

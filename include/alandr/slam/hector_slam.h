@@ -55,8 +55,11 @@ struct SlamParams
   double prior_still_trans_m = 0.002;      ///< m of odometry translation per scan below which the robot counts as still
   double match_max_correction_m = 1.0;     ///< a match moving the prediction farther is rejected (fallback to odometry)
   double match_max_correction_rad = 0.25;  ///< ... or rotating it more
-  double match_min_score = 0.0;            ///< a match with a lower mean map value is rejected
-  double match_rotation_search = 0.18;     ///< rad: also try heading seeds up to +- this on the coarsest level (0: off)
+  /// ... plus this much per rad of odometry rotation since the last scan: the odometry's heading error grows with
+  /// the turn, and sparse scans (a turn of 30-60 deg between two) must not have their right match rejected.
+  double match_max_correction_rad_per_rad = 0.5;
+  double match_min_score = 0.0;         ///< a match with a lower mean map value is rejected
+  double match_rotation_search = 0.18;  ///< rad: also try heading seeds up to +- this on the coarsest level (0: off)
   double match_rotation_search_step = 0.087;   ///< rad between those seeds
   double match_rotation_search_margin = 0.02;  ///< score a seed must gain over the odometry seed
   int match_min_points = 10;                   ///< fewer usable scan points: no matching, prediction kept
