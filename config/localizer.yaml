@@ -4,7 +4,7 @@
 
 # Filter
 min_particles: 300
-max_particles: 10000        # global localisation: twice amcl's default (scene1 has near-symmetric corners)
+max_particles: 10000         # global localisation: twice amcl's default (scene1 has near-symmetric corners)
 kld_err: 0.01
 kld_z: 0.99
 update_min_d: 0.05           # m of travel between filter updates
