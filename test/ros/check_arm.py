@@ -193,8 +193,10 @@ class ArmCheck(unittest.TestCase):
         self.client.send_goal_and_wait(goal, rospy.Duration(WALL_TIMEOUT))
         result = self.client.get_result()
         self.assertTrue(result.success, result.message)
-        stamp = rospy.get_rostime()
-        wait_for(lambda: rospy.get_rostime() > stamp + rospy.Duration(0.2), '0.2 s of sim time')
+        # tf (robot_state_publisher on joint_states) lags the result under load, as joint_states do above: wait for
+        # it, same tolerance (at rate 10 a fixed 0.2 s of sim time is 20 ms of wall time).
+        wait_for(lambda: np.allclose(self.lookup('base_link', 'suction_cup')[1], position, rtol=0.0, atol=0.001),
+                 f'tf base_link -> suction_cup within 1 mm of {position.tolist()}', timeout=5.0)
         R, t = self.lookup('base_link', 'suction_cup')
         np.testing.assert_allclose(t, position, atol=0.001)
         angle = math.acos(max(-1.0, min(1.0, (np.trace(R_goal.T @ R) - 1) / 2)))
