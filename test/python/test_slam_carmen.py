@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """carmen_to_bag's reader: the same chained odometry as the C++ reader on test/data/carmen_tiny.log."""
 import math
 import os

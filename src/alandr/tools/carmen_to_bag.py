@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Convert a CARMEN log (.log or .log.gz) into a ROS bag for slam_node / slam_bench.
 
     rosrun alandr carmen_to_bag IN.log[.gz] OUT.bag [--scan-topic scan]

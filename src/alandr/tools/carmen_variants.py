@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Derive variant CARMEN logs from one, to check SLAM figures on more than the logs at hand.
 
     rosrun alandr carmen_variants IN.log[.gz] OUT_DIR [--start N ...] [--drop K ...]
