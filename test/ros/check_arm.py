@@ -10,7 +10,6 @@ import threading
 import time
 import unittest
 
-import actionlib
 import numpy as np
 import rospy
 import rostest
@@ -23,6 +22,7 @@ from trajectory_msgs.msg import JointTrajectory
 from alandr.arm.reach import GraspPlanner, tool_down_rotation
 from alandr.arm.ur3 import load_ur3
 from alandr.msg import ArmAction, ArmGoal
+from alandr.nodes.action_client import GoalClient
 from alandr.robot import load_robot
 from alandr.sim.simulator import rotation_to_quaternion
 from alandr.srv import GetBlockPose, SetBlockPose
@@ -48,7 +48,7 @@ class ArmCheck(unittest.TestCase):
         rospy.Subscriber('ground_truth', Odometry, cls._on_truth, queue_size=5)
         rospy.Subscriber('joint_states', JointState, cls._on_joints, queue_size=5)
         rospy.Subscriber('arm/command', JointTrajectory, cls._on_command, queue_size=50)
-        cls.client = actionlib.SimpleActionClient('arm', ArmAction)
+        cls.client = GoalClient('arm', ArmAction)
         if not cls.client.wait_for_server(rospy.Duration(WALL_TIMEOUT)):
             raise AssertionError('no action server "arm"')
         for name in ('sim/set_block_pose', 'sim/get_block_pose'):

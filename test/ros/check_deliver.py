@@ -14,13 +14,13 @@ import threading
 import time
 import unittest
 
-import actionlib
 import rospy
 import rostest
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String, UInt32
 
 from alandr.msg import DeliverAction, DeliverGoal
+from alandr.nodes.action_client import GoalClient
 from alandr.nodes.nav_common import yaw_from_quaternion
 from alandr.robot import load_robot
 from alandr.sim.world import load_world
@@ -61,7 +61,7 @@ class DeliverTest(unittest.TestCase):
         rospy.Subscriber('sim/collisions', UInt32, on_collisions)
         rospy.Subscriber('task/state', String, on_state)
         rospy.Subscriber('ground_truth', Odometry, on_truth, queue_size=20)
-        client = actionlib.SimpleActionClient('deliver', DeliverAction)
+        client = GoalClient('deliver', DeliverAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(rospy.get_param('~wall_deadline_s', 90.0))),
                         'no deliver action server')
         rospy.wait_for_service('sim/set_block_pose', 30.0)

@@ -19,7 +19,6 @@ import threading
 import time
 import unittest
 
-import actionlib
 import numpy as np
 import rospy
 import rostest
@@ -30,6 +29,7 @@ from std_msgs.msg import UInt32
 
 from alandr.nodes import nav_common
 from alandr.msg import NavigateAction, NavigateGoal
+from alandr.nodes.action_client import GoalClient
 from alandr.planning import polyline
 from alandr.sim.world import Box, load_world
 from waiting import wait_for
@@ -70,7 +70,7 @@ class NavigateTest(unittest.TestCase):
         rospy.Subscriber('sim/collisions', UInt32, cls.on_collisions, queue_size=10)
         rospy.Subscriber('plan', Path, cls.on_plan, queue_size=10)
         rospy.Subscriber('map', OccupancyGrid, cls.on_map, queue_size=1)
-        cls.client = actionlib.SimpleActionClient('navigate', NavigateAction)
+        cls.client = GoalClient('navigate', NavigateAction)
         cls.frame = rospy.get_param('~goal_frame', 'world')
 
     @classmethod

@@ -14,12 +14,12 @@ import os
 import threading
 import time
 
-import actionlib
 import rospy
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from std_msgs.msg import String, UInt32
 
 from alandr.msg import DeliverAction, DeliverGoal
+from alandr.nodes.action_client import GoalClient
 from alandr.srv import GetBlockPose, ResetSim, SetBlockPose
 from alandr.task.evaluation import judge_delivery
 from waiting import wait_for
@@ -34,7 +34,7 @@ class TaskHarness:
         rospy.Subscriber('sim/collisions', UInt32, self._on_collisions)
         rospy.Subscriber('task/state', String, self._on_state)
         self.initialpose = rospy.Publisher('initialpose', PoseWithCovarianceStamped, queue_size=1, latch=True)
-        self.client = actionlib.SimpleActionClient('deliver', DeliverAction)
+        self.client = GoalClient('deliver', DeliverAction)
         if not self.client.wait_for_server(rospy.Duration(wall_deadline_s)):
             raise AssertionError('no deliver action server')
         for name in ('sim/reset', 'sim/set_block_pose', 'sim/get_block_pose'):
