@@ -95,10 +95,9 @@ def test_a_start_inside_the_keep_out_area_plans_without_it():
         plan_keeping_out(lambda c: astar.plan(c, (0.3, 0.3), (1.5, 0.3)), cm)
 
 
-def test_goal_client_drops_late_callbacks_of_a_replaced_goal(monkeypatch):
-    """GoalClient: the status and feedback of a replaced goal are dropped without an ERROR; those of the tracked
-    goal reach the stock SimpleActionClient."""
-    import types
+def goal_client(monkeypatch, action_client):
+    """A GoalClient on a stand-in ActionClient (no master); the stock callbacks record what reaches them."""
+    import threading
 
     import actionlib
     from alandr.nodes.action_client import GoalClient
@@ -108,8 +107,19 @@ def test_goal_client_drops_late_callbacks_of_a_replaced_goal(monkeypatch):
     monkeypatch.setattr(actionlib.SimpleActionClient, '_handle_feedback',
                         lambda self, gh, fb: forwarded.append((gh, fb)))
     monkeypatch.setattr(rospy, 'logerr', lambda *a, **k: errors.append(a))
-    client = GoalClient.__new__(GoalClient)  # no master: the callbacks alone
-    client.action_client = types.SimpleNamespace(ns='navigate')
+    client = GoalClient.__new__(GoalClient)
+    client._handle_lock = threading.RLock()
+    client.action_client = action_client
+    client.gh = None
+    return client, forwarded, errors
+
+
+def test_goal_client_drops_late_callbacks_of_a_replaced_goal(monkeypatch):
+    """The status and feedback of a replaced goal are dropped without an ERROR; those of the tracked goal reach the
+    stock SimpleActionClient."""
+    import types
+
+    client, forwarded, errors = goal_client(monkeypatch, types.SimpleNamespace(ns='navigate'))
     tracked, replaced = object(), object()
     client.gh = tracked
     client._handle_transition(replaced)
@@ -121,3 +131,27 @@ def test_goal_client_drops_late_callbacks_of_a_replaced_goal(monkeypatch):
     client.gh = None  # stop_tracking_goal()
     client._handle_transition(tracked)
     assert len(forwarded) == 2 and errors == []
+
+
+def test_goal_client_keeps_a_result_that_arrives_while_the_goal_is_sent(monkeypatch):
+    """actionlib issue #206: the server's answer can arrive before send_goal has recorded the goal's handle (a goal
+    finished at once). The stock client drops it and its wait never ends; GoalClient's callback waits for the handle
+    and passes the answer on."""
+    import threading
+
+    class InstantServer:
+        ns = 'arm'
+
+        def send_goal(self, goal, transition_cb, feedback_cb):
+            self.handle = object()
+            self.thread = threading.Thread(target=transition_cb, args=(self.handle,))
+            self.thread.start()  # the DONE transition, on the subscriber's thread, before this returns
+            self.thread.join(0.2)
+            return self.handle
+
+    server = InstantServer()
+    client, forwarded, errors = goal_client(monkeypatch, server)
+    client.send_goal('goal')
+    server.thread.join(5.0)
+    assert not server.thread.is_alive()
+    assert forwarded == [server.handle] and errors == []

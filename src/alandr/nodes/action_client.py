@@ -1,25 +1,41 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The action client of nodes that replace goals (task_node, planner_node, goto, deliver, run_trials)."""
+"""The action client of the nodes, tools and checkers (task_node, planner_node, goto, deliver, run_trials)."""
+import threading
+
 import actionlib
 import rospy
 
 
 class GoalClient(actionlib.SimpleActionClient):
-    """actionlib.SimpleActionClient that ignores the late status and feedback of a goal it has replaced.
+    """actionlib.SimpleActionClient without its two goal-handle races.
 
-    Sending a goal while another is active drops the old goal's handle, but the server's status and feedback for the
-    old goal can still be in flight. The stock client logs each of them as an ERROR ("Got a transition callback on
-    a goal handle that we're not tracking"); for a node that replaces goals on purpose they are expected, so they
-    are dropped with a DEBUG line. Everything else is the stock client."""
+    (1) The stock send_goal publishes the goal and only then records its handle, and the status, feedback and result
+    callbacks drop whatever arrives in between (actionlib issue #206, logged as the ERROR "Got a transition callback
+    on a goal handle that we're not tracking"). Usually that is the goal's acknowledgement, but a goal the server
+    finishes at once (the arm already where it is sent) can lose its DONE, and wait_for_result then never returns.
+    Here send_goal and the callbacks' check share a lock, so a callback waits until the handle is recorded.
+    (2) After a goal has been replaced, the old goal's late status and feedback are dropped with a DEBUG line
+    instead of an ERROR. Everything else is the stock client."""
+
+    def __init__(self, ns, ActionSpec):
+        self._handle_lock = threading.RLock()
+        super().__init__(ns, ActionSpec)
+
+    def send_goal(self, goal, done_cb=None, active_cb=None, feedback_cb=None):
+        with self._handle_lock:
+            super().send_goal(goal, done_cb, active_cb, feedback_cb)
+
+    def _tracking(self, gh, what):
+        with self._handle_lock:  # waits while send_goal records the handle
+            if gh == self.gh:
+                return True
+        rospy.logdebug('%s: %s of a replaced goal ignored', self.action_client.ns, what)
+        return False
 
     def _handle_transition(self, gh):
-        if gh != self.gh:
-            rospy.logdebug('%s: status of a replaced goal ignored', self.action_client.ns)
-            return
-        super()._handle_transition(gh)
+        if self._tracking(gh, 'status'):
+            super()._handle_transition(gh)
 
     def _handle_feedback(self, gh, feedback):
-        if gh != self.gh:
-            rospy.logdebug('%s: feedback of a replaced goal ignored', self.action_client.ns)
-            return
-        super()._handle_feedback(gh, feedback)
+        if self._tracking(gh, 'feedback'):
+            super()._handle_feedback(gh, feedback)
