@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/grid/occupancy_grid.h"
 
+#include "alandr/grid/bresenham.h"
+
 #include <sys/mman.h>
 
 #if defined(__SSE2__)
@@ -339,24 +341,14 @@ void OccupancyGrid::walkFree(int x0, int y0, int x1, int y1)
     }
     return;
   }
-  while (!(x0 == x1 && y0 == y1))
-  {
-    if (x0 >= 0 && y0 >= 0 && x0 < sx && y0 < sy)
-    {
-      free_cell(y0 * sx + x0);
-    }
-    const int e2 = 2 * err;
-    if (e2 >= dy)
-    {
-      err += dy;
-      x0 += stepx;
-    }
-    if (e2 <= dx)
-    {
-      err += dx;
-      y0 += stepy;
-    }
-  }
+  forEachLineCell(x0, y0, x1, y1,
+                  [&](int x, int y)
+                  {
+                    if (x >= 0 && y >= 0 && x < sx && y < sy)
+                    {
+                      free_cell(y * sx + x);
+                    }
+                  });
 }
 
 std::vector<int8_t> OccupancyGrid::toOccupancyValues(double occupied_threshold) const

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/localization/reference_map.h"
 
+#include "alandr/grid/bresenham.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -81,25 +83,7 @@ maps::OccupancyMap buildReferenceMap(const std::vector<PosedScan>& scans, const 
       int x1, y1;
       cellOf(transformPoint(s.laser_pose, Eigen::Vector2d(r * std::cos(a), r * std::sin(a))), x1, y1);
       // Bresenham from the laser's cell to the end cell; every cell before the end is a miss.
-      int x = x0, y = y0;
-      const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-      const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
-      int err = dx + dy;
-      while (x != x1 || y != y1)
-      {
-        ++misses[static_cast<size_t>(y) * map.width + x];
-        const int e2 = 2 * err;
-        if (e2 >= dy)
-        {
-          err += dy;
-          x += sx;
-        }
-        if (e2 <= dx)
-        {
-          err += dx;
-          y += sy;
-        }
-      }
+      grid::forEachLineCell(x0, y0, x1, y1, [&](int x, int y) { ++misses[static_cast<size_t>(y) * map.width + x]; });
       ++hits[static_cast<size_t>(y1) * map.width + x1];
     }
   }
