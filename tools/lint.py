@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Lint as a test: flake8 on every Python file, clang-format --dry-run on every C++ file.
 
-One JUnit test case per checked file (--junit FILE); exit status 1 when any file fails.
+Both tools come from the venv that `make deps` fills from tools/lint-requirements.txt (pinned versions: Debian 12
+and 13 ship different ones, which format and flag the same code differently). One JUnit test case per checked
+file (--junit FILE); exit status 1 when any file fails.
 """
 import argparse
 import pathlib
@@ -12,6 +14,7 @@ import xml.etree.ElementTree as ET
 
 TOP = pathlib.Path(__file__).resolve().parent.parent
 SKIP = {'.ws', '.git', 'output', '.build'}
+VENV = TOP / '.ws' / 'lint-venv'
 
 
 def tracked(patterns):
@@ -40,11 +43,15 @@ def main():
     parser.add_argument('--junit', help='write a JUnit XML report here')
     args = parser.parse_args()
     cases = []
-    for path in python_files():
-        ok, out = run(['/usr/bin/python3', '-m', 'flake8', '--config', str(TOP / '.flake8'), str(path)])
+    missing = [tool for tool in ('flake8', 'clang-format') if not (VENV / 'bin' / tool).exists()]
+    if missing:
+        cases.append(('tools', VENV, False, f'{", ".join(missing)} missing: run `make deps` '
+                      '(tools/install_lint_tools.sh)\n'))
+    for path in python_files() if not missing else []:
+        ok, out = run([str(VENV / 'bin' / 'flake8'), '--config', str(TOP / '.flake8'), str(path)])
         cases.append(('flake8', path, ok, out))
-    for path in tracked(['*.cpp', '*.h', '*.hpp']):
-        ok, out = run(['clang-format', '--dry-run', '--Werror', '--style=file', str(path)])
+    for path in tracked(['*.cpp', '*.h', '*.hpp']) if not missing else []:
+        ok, out = run([str(VENV / 'bin' / 'clang-format'), '--dry-run', '--Werror', '--style=file', str(path)])
         cases.append(('clang_format', path, ok, out))
     suite = ET.Element('testsuite', name='lint', tests=str(len(cases)),
                        failures=str(sum(not c[2] for c in cases)))

@@ -105,3 +105,33 @@ def test_thin_or_outside_keep_out_polygons():
     assert not Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.0), keep_out=[far]).keep_out.any()
     with pytest.raises(ValueError, match='>= 3 finite vertices'):
         Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.0), keep_out=[[(0.0, 0.0), (1.0, 1.0)]])
+
+
+def test_search_cache_is_only_seen_whole_by_concurrent_searches():
+    # planner_node plans (execute) and checks replans (the map callback) on one costmap at once; a cache published
+    # before its last entry made the second search fail with KeyError: 'half_diagonal_out' (issue 14).
+    import threading
+
+    from alandr.planning.astar import astar_cells
+    grid = np.zeros((300, 300), np.int8)
+    grid[0:250, 150] = 100
+    params = CostmapParams(robot_radius_m=0.0, inflation_radius_m=0.0)
+    for _ in range(4):
+        cm = Costmap(grid, 0.05, params=params)
+        barrier = threading.Barrier(3)
+        errors, costs = [], []
+
+        def search():
+            barrier.wait()
+            try:
+                costs.append(astar_cells(cm, (10, 10), (290, 10), cost_weight=1.0)[1])
+            except Exception as err:  # noqa: B902 - any exception is the failure under test
+                errors.append(repr(err))
+
+        threads = [threading.Thread(target=search) for _ in range(3)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert errors == []
+        assert len(costs) == 3 and len(set(costs)) == 1

@@ -99,6 +99,9 @@ class PlannerNode:
         self.map_msg = None
         self.keep_out = []  # polygons ((N, 2) arrays) in ~global_frame
         self.costmap_lock = threading.Lock()  # one costmap rebuild at a time (map and keep_out callbacks)
+        # One replan check at a time: the map/keep_out callbacks and execute() (for a costmap that arrived while a
+        # plan was being made) both call check_replan; re-entrant because a replan's execute() checks again.
+        self.replan_lock = threading.RLock()
         self.active = None  # the executing goal: dict(goal, final_yaw, path, costmap, docking, owner, params)
         self.generation = 0  # counts follow_path goals sent; callbacks of older ones are ignored
         self.owners = 0  # counts goals (navigate or move_base_simple); replans keep the owner
@@ -168,16 +171,24 @@ class PlannerNode:
                 return
             with self.lock:
                 self.costmap = costmap
-                active = self.active
         if self.costmap_pub is not None and self.costmap_pub.get_num_connections() > 0:
             grid = OccupancyGrid()
             grid.header, grid.info = msg.header, msg.info
             grid.data = costmap.to_occupancy_values().ravel().tolist()
             self.costmap_pub.publish(grid)
-        if active is not None and self.p.replan:
-            self.check_replan(costmap, active)
+        if self.p.replan:
+            self.check_replan()
 
-    def check_replan(self, costmap, active):
+    def check_replan(self):
+        """Replan the active goal when the newest costmap blocks its path (serialised by replan_lock: the newest
+        costmap is checked against the plan active now, never a replaced one)."""
+        with self.replan_lock:
+            with self.lock:
+                costmap, active = self.costmap, self.active
+            if active is not None and costmap is not active['costmap']:
+                self.replan_if_blocked(costmap, active)
+
+    def replan_if_blocked(self, costmap, active):
         try:
             x, y, _ = nav_common.robot_pose(self.buffer, self.p.global_frame, self.p.robot_frame,
                                             self.p.tf_timeout_s)
@@ -202,6 +213,9 @@ class PlannerNode:
             if self.follow_client is not None:
                 self.follow_client.cancel_all_goals()
             return
+        with self.lock:
+            if self.active is not active:
+                return  # a new goal (or the follower's result) came while this replan was planned
         self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'],
                      active['params'])
 
@@ -306,11 +320,9 @@ class PlannerNode:
         self.follow_client.send_goal(
             action_goal, done_cb=lambda state, result: self.on_follow_done(generation, owner, state, result),
             feedback_cb=self.on_follow_feedback)
-        with self.lock:
-            current, active = self.costmap, self.active
-        if self.p.replan and current is not costmap and active is not None and active['owner'] == owner:
+        if self.p.replan:
             # A keep-out area or map that arrived while this plan was being made: its check found no active goal.
-            self.check_replan(current, active)
+            self.check_replan()
         return True
 
     def on_follow_feedback(self, feedback):

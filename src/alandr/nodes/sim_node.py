@@ -78,7 +78,7 @@ class SimNode:
         if self.params.start_x is not None and self.sim.start_clearance() < self.params.placement.margin:
             rospy.logwarn('sim: the given start pose %s is %.3f m from an obstacle', self.sim.start_pose,
                           self.sim.start_clearance())
-        self._lock = threading.Lock()
+        self._commands = queue.SimpleQueue()  # topic commands, applied by the main loop (see _on_cmd_vel)
         self._requests = queue.Queue()
         self._last_warn = -math.inf
         lp = self.params.lidar
@@ -114,17 +114,23 @@ class SimNode:
                       self.params.seed, _fmt(self.sim.start_pose), _fmt(self.sim.block_start), self.params.rate)
 
     # ------------------------------------------------------------------------------------------------ callbacks
+    # Topic callbacks only queue the command: the main loop applies it before its next step. A lock around
+    # sim.step() would starve them while the loop runs behind its rate (it never sleeps then, and re-takes the
+    # lock at once), so an arm trajectory could start seconds of sim time after it was sent.
     def _on_cmd_vel(self, msg):
-        v, w = msg.linear.x, msg.angular.z
-        with self._lock:
-            ok = self.sim.command(v, w)
-        if not ok:
+        self._commands.put(lambda: self._apply_cmd_vel(msg.linear.x, msg.angular.z))
+
+    def _apply_cmd_vel(self, v, w):
+        if not self.sim.command(v, w):
             now = time.monotonic()
             if now - self._last_warn > 5.0:
                 self._last_warn = now
                 rospy.logwarn('sim: ignoring cmd_vel with a non-finite value (linear.x=%s, angular.z=%s)', v, w)
 
     def _on_arm_command(self, msg):
+        self._commands.put(lambda: self._apply_arm_command(msg))
+
+    def _apply_arm_command(self, msg):
         try:
             if not msg.points:
                 raise ValueError('arm command: no points')
@@ -132,8 +138,7 @@ class SimNode:
             times = [p.time_from_start.to_sec() for p in msg.points]
             positions = [list(p.positions) for p in msg.points]
             start = msg.header.stamp.to_sec()
-            with self._lock:
-                self.sim.command_arm(times, positions, names, start_time=start if start > 0 else None)
+            self.sim.command_arm(times, positions, names, start_time=start if start > 0 else None)
         except ValueError as err:
             rospy.logerr('sim: arm/command refused: %s', err)
 
@@ -189,6 +194,11 @@ class SimNode:
         return callback
 
     def _serve_requests(self):
+        while True:
+            try:
+                self._commands.get_nowait()()
+            except queue.Empty:
+                break
         while not self._requests.empty():
             handler, req, box, done = self._requests.get_nowait()
             try:
@@ -293,8 +303,7 @@ class SimNode:
         next_log = sim.time + p.rtf_log_period
         while not rospy.is_shutdown():
             self._serve_requests()
-            with self._lock:
-                sim.step()
+            sim.step()
             stamp = self._stamp()
             odom_due, scan_due, camera_due = sim.odom_due(), sim.scan_due(), sim.camera_due()
             # /clock first: no stamp is ever ahead of the clock

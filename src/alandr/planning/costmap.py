@@ -19,6 +19,7 @@ of cell (0, 0), no rotation).
 """
 import dataclasses
 import math
+import threading
 from typing import Optional
 
 import cv2
@@ -114,6 +115,7 @@ class Costmap:
         self.cost = cost
         self._components = None
         self._search_cache = {}
+        self._cache_lock = threading.Lock()
 
     # Coordinates -------------------------------------------------------------------------------------------------
     def world_to_cell(self, x, y):
@@ -184,36 +186,48 @@ class Costmap:
     # Search helpers ----------------------------------------------------------------------------------------------
     def components(self):
         """8-connected labels of the non-lethal cells (0 = lethal), computed once; used for reachability."""
-        if self._components is None:
-            free = (~self.lethal).astype(np.uint8)
-            _, labels = cv2.connectedComponents(free, connectivity=8)
-            self._components = labels
-        return self._components
+        with self._cache_lock:
+            if self._components is None:
+                free = (~self.lethal).astype(np.uint8)
+                _, labels = cv2.connectedComponents(free, connectivity=8)
+                self._components = labels
+            return self._components
 
     def search_cache(self, cost_weight):
-        """Flat per-cell lists for the A* inner loop (see astar.py), built once per cost weight."""
+        """Flat per-cell lists for the A* inner loop (see astar.py), built once per cost weight.
+
+        Thread-safe: planner_node plans and checks replans on one costmap from several threads, and a cache is
+        only ever seen whole (it is published into the dict once complete, under a lock).
+        """
         key = float(cost_weight)
-        if key not in self._search_cache:
-            padded = np.ones((self.height + 2, self.width + 2), bool)  # a lethal border: no bounds checks
-            padded[1:-1, 1:-1] = self.lethal
-            cost = np.zeros(padded.shape)
-            cost[1:-1, 1:-1] = self.cost
-            half_straight = 0.5 * (1.0 + key * cost)
-            rows, cols = np.divmod(np.arange(padded.size), self.width + 2)
-            self._search_cache[key] = {
-                'width': self.width + 2,
-                'blocked': bytes(padded.astype(np.uint8).ravel()),
-                'half_straight': half_straight.ravel().tolist(),
-                'half_diagonal': (math.sqrt(2.0) * half_straight).ravel().tolist(),
-                'diagonal_steps': (self.width + 3, self.width + 1, -self.width - 1, -self.width - 3),
-                'xs': cols.astype(np.float64),  # padded cell coordinates, for the heuristic
-                'ys': rows.astype(np.float64),
-                'inf': np.full(padded.size, np.inf).tobytes(),
-                'minus_one': np.full(padded.size, -1, np.int32).tobytes(),
-            }
-            cache = self._search_cache[key]
-            cache['half_diagonal_out'] = diagonal_half_costs(cache, cache['blocked'])
-        return self._search_cache[key]
+        cache = self._search_cache.get(key)
+        if cache is not None:
+            return cache
+        with self._cache_lock:
+            if key not in self._search_cache:
+                self._search_cache[key] = self._build_search_cache(key)
+            return self._search_cache[key]
+
+    def _build_search_cache(self, cost_weight):
+        padded = np.ones((self.height + 2, self.width + 2), bool)  # a lethal border: no bounds checks
+        padded[1:-1, 1:-1] = self.lethal
+        cost = np.zeros(padded.shape)
+        cost[1:-1, 1:-1] = self.cost
+        half_straight = 0.5 * (1.0 + cost_weight * cost)
+        rows, cols = np.divmod(np.arange(padded.size), self.width + 2)
+        cache = {
+            'width': self.width + 2,
+            'blocked': bytes(padded.astype(np.uint8).ravel()),
+            'half_straight': half_straight.ravel().tolist(),
+            'half_diagonal': (math.sqrt(2.0) * half_straight).ravel().tolist(),
+            'diagonal_steps': (self.width + 3, self.width + 1, -self.width - 1, -self.width - 3),
+            'xs': cols.astype(np.float64),  # padded cell coordinates, for the heuristic
+            'ys': rows.astype(np.float64),
+            'inf': np.full(padded.size, np.inf).tobytes(),
+            'minus_one': np.full(padded.size, -1, np.int32).tobytes(),
+        }
+        cache['half_diagonal_out'] = diagonal_half_costs(cache, cache['blocked'])
+        return cache
 
     def to_occupancy_values(self):
         """Costmap as int8 0..100 values for an OccupancyGrid (rviz's costmap colour scheme): 100 lethal,

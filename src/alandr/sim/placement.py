@@ -54,9 +54,14 @@ def _separated(P, Q):
     return False
 
 
+def _cross2(a, b):
+    """The z component of the cross product of two 2-D vectors."""
+    return a[0] * b[1] - a[1] * b[0]
+
+
 def _inside_convex(p, poly):
     n = len(poly)
-    signs = [np.cross(poly[(i + 1) % n] - poly[i], p - poly[i]) for i in range(n)]
+    signs = [_cross2(poly[(i + 1) % n] - poly[i], p - poly[i]) for i in range(n)]
     return all(s >= 0 for s in signs) or all(s <= 0 for s in signs)
 
 

@@ -18,7 +18,7 @@ Example:
     True
     >>> for _ in range(100):
     ...     sim.step()
-    >>> round(sim.time, 6), sim.odometry.pose[0] > 0.1
+    >>> round(float(sim.time), 6), bool(sim.odometry.pose[0] > 0.1)
     (1.0, True)
 """
 import dataclasses
