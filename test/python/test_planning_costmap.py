@@ -116,9 +116,9 @@ def test_search_cache_is_only_seen_whole_by_concurrent_searches():
     grid = np.zeros((300, 300), np.int8)
     grid[0:250, 150] = 100
     params = CostmapParams(robot_radius_m=0.0, inflation_radius_m=0.0)
-    for _ in range(4):
+    for _ in range(10):
         cm = Costmap(grid, 0.05, params=params)
-        barrier = threading.Barrier(3)
+        barrier = threading.Barrier(4)
         errors, costs = [], []
 
         def search():
@@ -128,10 +128,10 @@ def test_search_cache_is_only_seen_whole_by_concurrent_searches():
             except Exception as err:  # noqa: B902 - any exception is the failure under test
                 errors.append(repr(err))
 
-        threads = [threading.Thread(target=search) for _ in range(3)]
+        threads = [threading.Thread(target=search) for _ in range(4)]
         for t in threads:
             t.start()
         for t in threads:
             t.join()
         assert errors == []
-        assert len(costs) == 3 and len(set(costs)) == 1
+        assert len(costs) == 4 and len(set(costs)) == 1

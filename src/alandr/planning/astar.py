@@ -94,7 +94,7 @@ def astar_cells(costmap, start_cell, goal_cell, cost_weight=3.0, unblocked=None)
     >>> grid = np.zeros((5, 7), np.int8); grid[0:4, 3] = 100
     >>> cm = Costmap(grid, 1.0, params=CostmapParams(robot_radius_m=0.0, inflation_radius_m=0.0))
     >>> cells, cost, _ = astar_cells(cm, (1, 1), (5, 1), cost_weight=0.0)
-    >>> int(cells[:, 1].max()), round(float(cost), 4)   # round the wall's free end at row 4, no corner cut: 6 + 2 * sqrt(2)
+    >>> int(cells[:, 1].max()), round(float(cost), 4)  # round the wall's free end at row 4, no corner cut: 6 + 2 sqrt 2
     (4, 8.8284)
     """
     cache = costmap.search_cache(cost_weight)
