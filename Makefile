@@ -12,7 +12,6 @@ all: build
 
 deps:
 	bash tools/install_deps.sh
-	bash tools/install_lint_tools.sh $(WS)/lint-venv
 
 build:
 	bash tools/link_workspace.sh $(WS)

@@ -2,9 +2,11 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Lint as a test: flake8 on every Python file, clang-format --dry-run on every C++ file.
 
-Both tools come from the venv that `make deps` fills from tools/lint-requirements.txt (pinned versions: Debian 12
-and 13 ship different ones, which format and flag the same code differently). One JUnit test case per checked
-file (--junit FILE); exit status 1 when any file fails.
+The tools are Debian's (clang-format 14 and flake8 5 on Debian 12, clang-format 19 and flake8 7 on Debian 13): the
+code is kept in what both releases' versions accept alike, so that the verdict does not depend on the machine and
+lint needs no network. To check a change against the other release's formatter, give its binary, e.g. from PyPI
+(`python3 -m venv /tmp/cf && /tmp/cf/bin/pip install clang-format==19.1.7`): `--clang-format /tmp/cf/bin/clang-format`.
+One JUnit test case per checked file (--junit FILE); exit status 1 when any file fails.
 """
 import argparse
 import pathlib
@@ -14,7 +16,6 @@ import xml.etree.ElementTree as ET
 
 TOP = pathlib.Path(__file__).resolve().parent.parent
 SKIP = {'.ws', '.git', 'output', '.build'}
-VENV = TOP / '.ws' / 'lint-venv'
 
 
 def tracked(patterns):
@@ -41,17 +42,25 @@ def run(cmd):
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--junit', help='write a JUnit XML report here')
+    parser.add_argument('--clang-format', default='clang-format', help='the clang-format binary (default: on PATH)')
+    parser.add_argument('--flake8', default='/usr/bin/python3 -m flake8', help='the flake8 command')
     args = parser.parse_args()
+    flake8 = args.flake8.split()
     cases = []
-    missing = [tool for tool in ('flake8', 'clang-format') if not (VENV / 'bin' / tool).exists()]
-    if missing:
-        cases.append(('tools', VENV, False, f'{", ".join(missing)} missing: run `make deps` '
-                      '(tools/install_lint_tools.sh)\n'))
-    for path in python_files() if not missing else []:
-        ok, out = run([str(VENV / 'bin' / 'flake8'), '--config', str(TOP / '.flake8'), str(path)])
+    try:
+        versions = [subprocess.run(cmd + ['--version'], stdout=subprocess.PIPE, text=True).stdout.splitlines()[0]
+                    for cmd in ([args.clang_format], flake8)]
+        print('lint: ' + '; flake8 '.join(v.strip() for v in versions))
+        python, cpp = python_files(), tracked(['*.cpp', '*.h', '*.hpp'])
+    except (OSError, IndexError):  # a missing tool is a failing case, not a crash
+        cases.append(('tools', TOP / 'tools' / 'lint.py', False,
+                      f'cannot run {args.clang_format} or {args.flake8}: run `make deps`\n'))
+        python, cpp = [], []
+    for path in python:
+        ok, out = run(flake8 + ['--config', str(TOP / '.flake8'), str(path)])
         cases.append(('flake8', path, ok, out))
-    for path in tracked(['*.cpp', '*.h', '*.hpp']) if not missing else []:
-        ok, out = run([str(VENV / 'bin' / 'clang-format'), '--dry-run', '--Werror', '--style=file', str(path)])
+    for path in cpp:
+        ok, out = run([args.clang_format, '--dry-run', '--Werror', '--style=file', str(path)])
         cases.append(('clang_format', path, ok, out))
     suite = ET.Element('testsuite', name='lint', tests=str(len(cases)),
                        failures=str(sum(not c[2] for c in cases)))

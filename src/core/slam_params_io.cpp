@@ -97,17 +97,19 @@ std::vector<std::string> toList(const std::string& v)
 }
 
 using Setter = std::function<void(SlamParams&, const std::string&, const std::string&)>;
+template <typename T>
+using Field = T SlamParams::*;
 
 const std::map<std::string, Setter>& setters()
 {
   static const std::map<std::string, Setter> table = []
   {
     std::map<std::string, Setter> t;
-    auto dbl = [&t](const std::string& n, double SlamParams::*f)
+    auto dbl = [&t](const std::string& n, Field<double> f)
     { t[n] = [f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toDouble(k, v); }; };
-    auto integer = [&t](const std::string& n, int SlamParams::*f)
+    auto integer = [&t](const std::string& n, Field<int> f)
     { t[n] = [f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toInt(k, v); }; };
-    auto boolean = [&t](const std::string& n, bool SlamParams::*f)
+    auto boolean = [&t](const std::string& n, Field<bool> f)
     { t[n] = [f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toBool(k, v); }; };
     dbl("map_resolution", &SlamParams::map_resolution);
     integer("map_size", &SlamParams::map_size);

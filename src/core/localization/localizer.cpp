@@ -323,9 +323,9 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   // w_slow is the reference likelihood of a localised filter: it learns only while the set is compact, not from a set
   // spread over several hypotheses (global localisation, recovery), whose low average would make any wrong mode it
   // then settles on look good.
-  const SensorUpdateStats stats = filter_.update([&field, scale, this](const Pose2D& pose)
-                                                 { return scale * field.scanLogWeight(pose, endpoints_); },
-                                                 recovery_exponent, converged_);
+  const auto log_weight = [&field, scale, this](const Pose2D& pose)
+  { return scale * field.scanLogWeight(pose, endpoints_); };
+  const SensorUpdateStats stats = filter_.update(log_weight, recovery_exponent, converged_);
   out.w_slow = filter_.recovery().wSlow();
   out.w_fast = filter_.recovery().wFast();
   estimate();
