@@ -130,7 +130,9 @@ std::vector<Pose2D> driftingOdometry(const std::vector<Pose2D>& truth, std::mt19
   return odom;
 }
 
-/// The settings of config/localizer.yaml (a 10 Hz lidar with centimetre noise and good odometry).
+/// Tracking settings for the synthetic room below (a 10 Hz lidar with centimetre noise and good odometry). Not
+/// config/localizer.yaml's: amcl's 5000 particles at most (the file: 10000, for scene1's global localisation) and
+/// the core's recovery dead band (0.7; the file: 0.3).
 LocalizerParams trackingParams()
 {
   LocalizerParams p;

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from alandr.control.path_controller import FollowerParams, make_controller, twist_to_wheels, wheels_to_twist
+from alandr.control.controllers import make_controller
+from alandr.control.path_controller import FollowerParams, twist_to_wheels, wheels_to_twist
 from alandr.control.pd_follower import PdFollower
 from alandr.robot import load_robot
 

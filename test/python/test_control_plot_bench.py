@@ -5,7 +5,8 @@ import math
 
 import numpy as np
 
-from alandr.control.path_controller import FollowerParams, make_controller
+from alandr.control.controllers import make_controller
+from alandr.control.path_controller import FollowerParams
 from alandr.control.tracking_log import TrackingLog
 from alandr.planning import polyline
 from alandr.tools import bench_planner, plot_tracking

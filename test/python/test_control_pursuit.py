@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from alandr.control.path_controller import FollowerParams, make_controller
+from alandr.control.controllers import make_controller
+from alandr.control.path_controller import FollowerParams
 from alandr.planning import polyline
 
 CORNER = (2.0, 0.0)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from alandr.control import safety
-from alandr.control.path_controller import FollowerParams, make_controller
+from alandr.control.controllers import make_controller
+from alandr.control.path_controller import FollowerParams
 from alandr.control.progress import ProgressMonitor
 from alandr.control.tracking_log import COLUMNS, TrackingLog, read_csv
 from alandr.robot import load_robot

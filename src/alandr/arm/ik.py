@@ -34,7 +34,7 @@ from alandr.arm.kinematics import log_rotation
 
 @dataclasses.dataclass(frozen=True)
 class IKParams:
-    """Solver settings (units in the names); arm_node (phase 2) should read the same names as ~parameters."""
+    """Solver settings (units in the names). Not ROS parameters: arm_node uses these defaults."""
 
     max_iterations: int = 40               # per batch of seeds
     max_attempts: int = 33                 # seeds tried before giving up

@@ -202,13 +202,3 @@ class PathController:
         remaining = float(self.cumulative[-1] - arc)
         corner = next((c for c in self.corners if c > seg), len(self.path) - 1)
         return dist, remaining, float(self.cumulative[corner] - arc)
-
-
-def make_controller(path, final_yaw=None, params=None, robot=None):
-    """The controller named by params.controller for this path."""
-    from alandr.control.pd_follower import PdFollower
-    from alandr.control.pursuit_follower import PursuitFollower
-    params = params if params is not None else FollowerParams()
-    params.validate()
-    cls = {'pd': PdFollower, 'pursuit': PursuitFollower}[params.controller]
-    return cls(path, final_yaw=final_yaw, params=params, robot=robot)

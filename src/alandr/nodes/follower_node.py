@@ -31,7 +31,8 @@ from sensor_msgs.msg import LaserScan
 
 from alandr.control import safety
 from alandr.control.driven_path import DrivenPath
-from alandr.control.path_controller import FollowerParams, make_controller
+from alandr.control.controllers import make_controller
+from alandr.control.path_controller import FollowerParams
 from alandr.control.progress import ProgressMonitor
 from alandr.control.tracking_log import TrackingLog
 from alandr.nodes import nav_common

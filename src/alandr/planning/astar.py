@@ -78,11 +78,6 @@ class PlanResult:
         return polyline.path_length(self.path)
 
 
-def _octile(dx, dy):
-    dx, dy = abs(dx), abs(dy)
-    return dx + dy + (SQRT2 - 2.0) * min(dx, dy)
-
-
 def astar_cells(costmap, start_cell, goal_cell, cost_weight=3.0, unblocked=None):
     """A* from start_cell to goal_cell, both (col, row) inside the grid.
 
@@ -386,9 +381,8 @@ def path_blocked(costmap, path, first_index=0, old_costmap=None):
             ocols = np.floor((x - old_costmap.origin[0]) / old_costmap.resolution).astype(np.int64)
             orows = np.floor((y - old_costmap.origin[1]) / old_costmap.resolution).astype(np.int64)
             known = (ocols >= 0) & (orows >= 0) & (ocols < old_costmap.width) & (orows < old_costmap.height)
-            was_lethal = np.ones(len(x), bool)
+            was_lethal = np.zeros(len(x), bool)  # a cell outside the old costmap was not lethal in it
             was_lethal[known] = old_costmap.lethal[orows[known], ocols[known]]
-            was_lethal[~known] = False
             hit = ~was_lethal
         if hit.any():
             return i
