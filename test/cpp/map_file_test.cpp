@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "alandr/maps/map_file.h"
@@ -391,4 +392,103 @@ TEST(MapFile, LoadsTheCommittedScene1MapAndSavesItBackByteForByte)
   const std::string again = alandr::maps::saveMap(map, tempDir() + "/scene1_again");
   EXPECT_EQ(readFile(again).substr(readFile(again).find('\n')), readFile(yaml).substr(readFile(yaml).find('\n')));
   EXPECT_EQ(readFile(tempDir() + "/scene1_again.pgm"), readFile(std::string(ALANDR_MAPS_DIR) + "/scene1.pgm"));
+}
+
+namespace
+{
+/// Peak resident memory of this process so far (MB).
+double maxRssMb()
+{
+  rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+/// What loadMap gives for a file: "ok W H RESOLUTION SUM" or the error message (the verdicts of cases.txt).
+std::string verdict(const std::string& yaml, double& resolution)
+{
+  try
+  {
+    const OccupancyMap map = alandr::maps::loadMap(yaml);
+    long sum = 0;
+    for (int8_t v : map.data)
+    {
+      sum += v;
+    }
+    resolution = map.resolution;
+    return "ok " + std::to_string(map.width) + " " + std::to_string(map.height) + " " + std::to_string(sum);
+  }
+  catch (const MapFileError& e)
+  {
+    return e.what();
+  }
+}
+}  // namespace
+
+TEST(MapFileCases, BothLoadersAcceptAndRefuseTheSharedCases)
+{
+  // test/data/map_cases/cases.txt: the same files and verdicts test_localization_map_files.py checks in Python.
+  const std::string dir = DATA + "/map_cases";
+  std::istringstream table(readFile(dir + "/cases.txt"));
+  std::string line;
+  int cases = 0, good = 0;
+  while (std::getline(table, line))
+  {
+    if (line.empty() || line[0] == '#')
+    {
+      continue;
+    }
+    const size_t tab = line.find('\t');
+    ASSERT_NE(tab, std::string::npos) << line;
+    const std::string name = line.substr(0, tab);
+    std::string expected = line.substr(tab + 1);
+    for (size_t at = expected.find("{dir}"); at != std::string::npos; at = expected.find("{dir}"))
+    {
+      expected.replace(at, 5, dir);
+    }
+    double resolution = 0.0;
+    const std::string got = verdict(dir + "/" + name, resolution);
+    if (expected.rfind("ok ", 0) == 0)
+    {
+      // "ok W H RES SUM": the resolution as a number (the file may spell it 1e-2), the rest as text.
+      std::istringstream fields(expected.substr(3));
+      std::string w, h, sum;
+      double res = 0.0;
+      fields >> w >> h >> res >> sum;
+      EXPECT_EQ(got, "ok " + w + " " + h + " " + sum) << name;
+      EXPECT_DOUBLE_EQ(resolution, res) << name;
+      ++good;
+    }
+    else
+    {
+      EXPECT_EQ(got, expected) << name;
+    }
+    ++cases;
+  }
+  EXPECT_GE(cases, 45);
+  EXPECT_GE(good, 15);
+}
+
+TEST(MapFileCases, AHeaderClaimingMorePixelsThanTheFileHoldsAllocatesNothing)
+{
+  // A 119-byte P5 claiming 30000 x 30000 (900 MB), P2 the same, and 16384 x 16384 (the 2^28 limit, 268 MB) P5 and P2
+  // with 4 to 100 pixels: the old reader sized the pixel vector first, growing the peak memory by 860 / 860 / 256 /
+  // 256 MB.
+  const std::string dir = DATA + "/map_cases/";
+  for (const char* name : {"pgm_30000", "pgm_p2_30000", "pgm_at_limit_truncated", "pgm_p2_at_limit_truncated"})
+  {
+    const double before = maxRssMb();
+    EXPECT_THROW(alandr::maps::readPgm(dir + name + ".pgm"), MapFileError) << name;
+    EXPECT_LT(maxRssMb() - before, 16.0) << name << ": the refusal came after allocating the pixels";
+  }
+  // 999999999 x 999999999: was std::bad_alloc (map_server aborted, exit 134).
+  try
+  {
+    alandr::maps::readPgm(dir + "pgm_999999999.pgm");
+    FAIL() << "no error";
+  }
+  catch (const MapFileError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 268435456 (2^28)"), std::string::npos) << e.what();
+  }
 }

@@ -8,11 +8,19 @@
 // map's last row (largest y). Saving follows map_saver.cpp: 254 for values 0..threshold_free, 0 for values
 // >= threshold_occupied, 205 otherwise, and the YAML it writes (plus "mode: trinary", which map_server reads).
 //
-// A missing, truncated or inconsistent file gives a MapFileError whose message names the file and the field, e.g.
-// "map file 'maps/a.yaml': field 'resolution': expected a number > 0, got '-1'".
+// The YAML is read line by line as flat "key: value" pairs (no nesting); a number is a decimal in any YAML float
+// spelling: [+-] digits [. digits] [e|E [+-] digits], ".5" included (no hex, no '_', no .inf / .nan), quoted or not.
+// resolution must lie in [MIN_RESOLUTION, MAX_RESOLUTION], an image may hold at most MAX_MAP_CELLS cells.
+// alandr.mapping.map_files (Python) follows the same rules with the same messages; test/data/map_cases/cases.txt
+// lists the files both must accept or refuse.
+//
+// A missing, truncated or inconsistent file gives a MapFileError whose message names the file, the field and the
+// value, e.g. "map file 'maps/a.yaml': field 'resolution': expected a number in [0.0001, 100] (m per cell), got
+// '1e-9'".
 #ifndef ALANDR_MAPS_MAP_FILE_H
 #define ALANDR_MAPS_MAP_FILE_H
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -24,6 +32,17 @@ namespace alandr
 {
 namespace maps
 {
+/// Smallest and largest accepted resolution (m per cell): 0.1 mm is finer than any lidar resolves, 100 m coarser than
+/// any use of a map; outside that band a value is a typo (1e-9 for 1e-2) that would give a nonsense scale.
+constexpr double MIN_RESOLUTION = 1e-4;
+constexpr double MAX_RESOLUTION = 100.0;
+
+/// Most cells an image may hold: 2^28 (16384 x 16384, 819 m square at 5 cm). The map then fits one
+/// nav_msgs/OccupancyGrid well below the 1 GB a roscpp subscriber accepts per message (it drops larger ones as "a
+/// message of over a gigabyte"), and loading (file + pixels + cells + message copies, ~6 bytes per cell) stays
+/// below 2 GB. A header claiming more is refused before anything is allocated.
+constexpr size_t MAX_MAP_CELLS = size_t(1) << 28;
+
 /// Every error of this file's functions: the message names the file and the field or the byte offset.
 class MapFileError : public std::runtime_error
 {
@@ -68,14 +87,16 @@ struct SaveThresholds
 
 /// Parses a map_server YAML file. Unknown keys are ignored (as map_server does); a missing required key (image,
 /// resolution, origin, negate, occupied_thresh, free_thresh), a duplicated key, a malformed value or inconsistent
-/// thresholds (need 0 <= free_thresh < occupied_thresh <= 1) throw MapFileError.
+/// thresholds (need 0 <= free_thresh < occupied_thresh <= 1) or a resolution outside [MIN_RESOLUTION,
+/// MAX_RESOLUTION] throw MapFileError.
 MapMetadata readMapYaml(const std::string& yaml_path);
 
 /// Parses MapMetadata from YAML text; `source` names the file in error messages and anchors relative image paths.
 MapMetadata parseMapYaml(const std::string& text, const std::string& source);
 
 /// Reads a PGM (P5 or P2, maxval 1..65535, comments in the header). Throws MapFileError naming the file on a missing
-/// file, a bad header, or fewer pixels than the header announces.
+/// file, a bad header, more than MAX_MAP_CELLS pixels, or fewer pixels than the header announces (checked before the
+/// pixels are allocated, so a 100-byte file claiming 30000 x 30000 pixels costs nothing).
 GrayImage readPgm(const std::string& path);
 
 /// Writes a P5 PGM with one comment line. Throws MapFileError when the file cannot be written.

@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/maps/map_file.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 namespace alandr
@@ -68,16 +72,18 @@ std::string fieldError(const std::string& source, const std::string& key, const 
   return "map file '" + source + "': field '" + key + "': " + what;
 }
 
+/// A decimal number in any YAML float spelling (1e-9, 1.0e-2, .5, +0.05, 5E-2), finite. strtod alone would also
+/// take hex, "inf" and "nan", which the Python loader (and YAML) do not.
 bool parseDouble(const std::string& text, double& out)
 {
+  static const std::regex number(R"([-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][-+]?[0-9]+)?)");
   const std::string t = trim(text);
-  if (t.empty())
+  if (!std::regex_match(t, number))
   {
     return false;
   }
-  char* end = nullptr;
-  out = std::strtod(t.c_str(), &end);
-  return end == t.c_str() + t.size() && std::isfinite(out);
+  out = std::strtod(t.c_str(), nullptr);
+  return std::isfinite(out);
 }
 
 double numberField(const std::map<std::string, std::string>& kv, const std::string& key, const std::string& source)
@@ -208,9 +214,10 @@ MapMetadata parseMapYaml(const std::string& text, const std::string& source)
   meta.image_path = meta.image.front() == '/' ? meta.image : dirName(source) + meta.image;
 
   meta.resolution = numberField(kv, "resolution", source);
-  if (!(meta.resolution > 0.0))
+  if (!(meta.resolution >= MIN_RESOLUTION && meta.resolution <= MAX_RESOLUTION))
   {
-    throw MapFileError(fieldError(source, "resolution", "expected a number > 0, got '" + kv["resolution"] + "'"));
+    throw MapFileError(fieldError(source, "resolution",
+                                  "expected a number in [0.0001, 100] (m per cell), got '" + kv["resolution"] + "'"));
   }
 
   auto origin = kv.find("origin");
@@ -314,7 +321,7 @@ MapMetadata readMapYaml(const std::string& yaml_path)
   std::ifstream f(yaml_path, std::ios::binary);
   if (!f)
   {
-    throw MapFileError("map file '" + yaml_path + "': cannot open");
+    throw MapFileError("map file '" + yaml_path + "': cannot open: " + std::strerror(errno));
   }
   std::ostringstream ss;
   ss << f.rdbuf();
@@ -326,7 +333,7 @@ GrayImage readPgm(const std::string& path)
   std::ifstream f(path, std::ios::binary);
   if (!f)
   {
-    throw MapFileError("image file '" + path + "': cannot open");
+    throw MapFileError("image file '" + path + "': cannot open: " + std::strerror(errno));
   }
   std::ostringstream ss;
   ss << f.rdbuf();
@@ -352,7 +359,12 @@ GrayImage readPgm(const std::string& path)
     throw MapFileError("image file '" + path + "': maxval " + std::to_string(maxval) + " outside 1..65535");
   }
   const size_t count = static_cast<size_t>(img.width) * static_cast<size_t>(img.height);
-  img.pixels.resize(count);
+  if (count > MAX_MAP_CELLS)
+  {
+    throw MapFileError("image file '" + path + "': " + std::to_string(img.width) + " x " + std::to_string(img.height) +
+                       " = " + std::to_string(count) + " cells, more than the limit of " +
+                       std::to_string(MAX_MAP_CELLS) + " (2^28)");
+  }
   auto scale = [maxval](int v) { return static_cast<uint8_t>((v * 255 + maxval / 2) / maxval); };
   if (binary)
   {
@@ -369,6 +381,7 @@ GrayImage readPgm(const std::string& path)
       throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(need) +
                          " bytes, got " + std::to_string(data.size() - pos));
     }
+    img.pixels.resize(count);  // only now: the file holds them
     for (size_t i = 0; i < count; ++i)
     {
       int v;
@@ -390,6 +403,8 @@ GrayImage readPgm(const std::string& path)
   }
   else
   {
+    // Grows with the values the file holds (each takes 2 bytes but the last), never to what the header claims.
+    img.pixels.reserve(std::min(count, (data.size() - pos) / 2 + 1));
     for (size_t i = 0; i < count; ++i)
     {
       std::string token;
@@ -413,7 +428,7 @@ GrayImage readPgm(const std::string& path)
         throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + token +
                            " exceeds maxval " + std::to_string(maxval));
       }
-      img.pixels[i] = maxval == 255 ? static_cast<uint8_t>(v) : scale(v);
+      img.pixels.push_back(maxval == 255 ? static_cast<uint8_t>(v) : scale(v));
     }
   }
   return img;

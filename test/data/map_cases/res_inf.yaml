@@ -1,0 +1,6 @@
+image: ../ten_by_ten.pgm
+resolution: .inf
+origin: [-0.5, -0.5, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
