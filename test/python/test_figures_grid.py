@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""alandr.figures.grid: trinary values, map_server round trip, alignment and map agreement."""
+"""alandr.figures.grid (map agreement, the map picture) on alandr.mapping.map_files.OccupancyMap: trinary values,
+map_server round trip, alignment."""
 import doctest
 
 import numpy as np
 import pytest
 
 from alandr.figures import grid
-from alandr.figures.grid import OccupancyMap, compare_maps, load_map_server, map_image, save_map_server
+from alandr.figures.grid import compare_maps, map_image
+from alandr.mapping.map_files import OccupancyMap, load_map, save_map
 
 
 def room(width=40, height=30, origin=(-1.0, -0.75), res=0.05):
@@ -33,29 +35,29 @@ def test_map_image_is_north_up():
 
 def test_map_server_round_trip(tmp_path):
     m = room()
-    pgm, yml = save_map_server(m, tmp_path / 'room')
+    pgm, yml = save_map(m, tmp_path / 'room')
     assert pgm.read_bytes().startswith(b'P5\n')
     text = yml.read_text()
     for line in ('image: room.pgm', 'resolution: 0.05', 'origin: [-1.000000, -0.750000, 0.000000]', 'negate: 0',
                  'occupied_thresh: 0.65', 'free_thresh: 0.196', 'mode: trinary'):
         assert line in text, text
-    back = load_map_server(yml)
+    back = load_map(yml)
     assert back.resolution == pytest.approx(0.05)
-    assert back.origin == pytest.approx((-1.0, -0.75))
+    assert back.origin == pytest.approx((-1.0, -0.75, 0.0))
     assert np.array_equal(back.data, m.trinary())
 
 
 def test_load_refuses_bad_files(tmp_path):
     (tmp_path / 'a.yaml').write_text('image: a.pgm\nresolution: 0.05\n')
     with pytest.raises(ValueError, match='origin'):
-        load_map_server(tmp_path / 'a.yaml')
+        load_map(tmp_path / 'a.yaml')
     (tmp_path / 'b.yaml').write_text('image: b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n'
                                      'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
     (tmp_path / 'b.pgm').write_bytes(b'P5\n4 4\n255\n' + bytes(10))
     with pytest.raises(ValueError, match='truncated pixel data: expected 16 bytes, got 10'):
-        load_map_server(tmp_path / 'b.yaml')
+        load_map(tmp_path / 'b.yaml')
     with pytest.raises(ValueError, match='resolution'):
-        OccupancyMap(np.zeros((2, 2)), -1.0, (0, 0))
+        OccupancyMap(np.zeros((2, 2), dtype=np.int8), -1.0, (0, 0))
 
 
 def test_identical_maps_agree_fully():

@@ -10,7 +10,7 @@ import pytest
 
 from alandr.figures import draw, mission
 from alandr.figures.geometry import compose, inverse, scan_points, transform_points, transform_track
-from alandr.figures.grid import OccupancyMap, load_map_server
+from alandr.mapping.map_files import OccupancyMap, load_map
 from alandr.figures.mission import MissionData, Scan, dropoff_in_map, render, summarize, world_outlines
 from alandr.robot import load_robot
 from alandr.sim.world import PACKAGE, load_world
@@ -37,7 +37,7 @@ def synthetic_run(T_world_map=(0.0, 0.0, 0.0)):
     plans = [(0.0, [legs[0][0], legs[0][1]]), (12.2, [legs[1][0], legs[1][1]])]
     plans = [(ts, transform_points(T_map_world, p)) for ts, p in plans]
     block = np.array([[0.0, 0.6, -0.2, 0.3], [t, 2.85, -1.8, 0.0]])
-    return world, MissionData(map=load_map_server(MAP), plans=plans, truth=truth_world, estimate=estimate,
+    return world, MissionData(map=load_map(MAP), plans=plans, truth=truth_world, estimate=estimate,
                               estimate_source='SLAM', block=block, start_pose=(-2.7, -2.0, math.pi / 2),
                               T_world_map=T_world_map, task_states=[(0.0, 'Initialise'), (t, 'Done')],
                               collisions=0, start_time=0.0, end_time=t)
@@ -98,7 +98,7 @@ def test_render_without_map_or_scan_draws_what_there_is(tmp_path):
 def test_drawn_scan_of_the_world_map_lies_on_its_occupied_cells(tmp_path):
     """The report's Figure 15 without the offset: a scan ray-cast in the world map from the estimated pose, drawn
     at that pose, puts >= 95 % of its end points within one cell of an occupied cell of the map."""
-    grid = load_map_server(MAP)
+    grid = load_map(MAP)
     occ = grid.trinary() == 100
     pose, laser = (-2.0, -0.5, 0.3), (0.2, 0.0, 0.0)
     lx, ly, lyaw = compose(pose, laser)

@@ -16,7 +16,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String, UInt32
 from tf2_msgs.msg import TFMessage
 
-from alandr.figures.grid import load_map_server
+from alandr.mapping.map_files import load_map
 from alandr.sim.world import PACKAGE
 from alandr.tools import deliver_report, render_bag
 
@@ -28,7 +28,7 @@ def _pose(msg_pose, x, y, yaw):
 
 def write_bag(path):
     """20 s: the robot drives from (-2.7, -0.3) east at 0.2 m/s, 0.03 m north of the plan; SLAM 0.01 m off."""
-    grid = load_map_server(PACKAGE / 'test' / 'data' / 'scene1_world_map.yaml')
+    grid = load_map(PACKAGE / 'test' / 'data' / 'scene1_world_map.yaml')
     with rosbag.Bag(str(path), 'w') as bag:
         st = TFMessage()
         for parent, child, x in (('world', 'map', 0.0), ('base_link', 'laser', 0.2)):
@@ -76,7 +76,7 @@ def write_bag(path):
         m = OccupancyGrid()
         m.header.frame_id = 'map'
         m.info.resolution, m.info.width, m.info.height = grid.resolution, grid.width, grid.height
-        m.info.origin.position.x, m.info.origin.position.y = grid.origin
+        m.info.origin.position.x, m.info.origin.position.y = grid.origin[:2]
         m.info.origin.orientation.w = 1.0
         m.data = grid.data.astype(np.int8).ravel().tolist()
         bag.write('/map', m, rospy.Time(20.0))

@@ -1,14 +1,17 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""alandr.mapping.map_files (the map_saver-format writer slam_recorder uses) and the committed maps/scene1 map."""
+"""alandr.mapping.map_files (the map type, map_server files as the C++ reader reads them, the map_saver-format
+writer) and the committed maps/scene1 map."""
 import doctest
 import math
 import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from alandr.mapping import map_files
-from alandr.mapping.map_files import MapFileError, crop_to_known, load_map, map_quality, save_map
+from alandr.mapping.map_files import MapFileError, OccupancyMap, crop_to_known, load_map, map_quality, save_map
 from alandr.sim.world import load_world
 from alandr.tools.map_from_world import rasterize
 
@@ -25,7 +28,7 @@ def test_docstring_examples(monkeypatch):
 def test_round_trip_thresholds_as_map_saver_and_map_server(tmp_path):
     rng = np.random.default_rng(42)
     grid = rng.integers(-1, 101, size=(37, 53)).astype(np.int8)
-    path = save_map(grid, 0.05, (-1.25, 2.5, 0.0), tmp_path / 'sub' / 'room')
+    path = save_map(OccupancyMap(grid, 0.05, (-1.25, 2.5, 0.0)), tmp_path / 'sub' / 'room').yaml
     assert path == tmp_path / 'sub' / 'room.yaml'
     assert path.read_text() == ('image: room.pgm\nresolution: 0.050000\norigin: [-1.250000, 2.500000, 0.000000]\n'
                                 'negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n\n')
@@ -37,23 +40,23 @@ def test_round_trip_thresholds_as_map_saver_and_map_server(tmp_path):
     assert np.array_equal(pixels, np.flipud(expected))
     m = load_map(path)
     assert m.resolution == 0.05 and m.origin == (-1.25, 2.5, 0.0)
-    assert m.grid.dtype == np.int8 and m.grid.shape == grid.shape
+    assert m.data.dtype == np.int8 and m.data.shape == grid.shape
     # map_server trinary: 254 -> p = 0.004 < 0.196 free, 0 -> p = 1 > 0.65 occupied, 205 -> p = 0.196 unknown.
-    assert np.array_equal(m.grid, np.where((grid >= 0) & (grid <= 25), 0, np.where(grid >= 65, 100, -1)))
+    assert np.array_equal(m.data, np.where((grid >= 0) & (grid <= 25), 0, np.where(grid >= 65, 100, -1)))
     # Other thresholds (map_saver --occ / --free) and a rotated origin.
-    path = save_map(grid, 0.1, (1.0, 2.0, 0.5), tmp_path / 'b', occupied=90, free=10)
+    path = save_map(OccupancyMap(grid, 0.1, (1.0, 2.0, 0.5)), tmp_path / 'b', occupied=90, free=10).yaml
     m = load_map(path)
     assert m.origin == (1.0, 2.0, 0.5)
-    assert np.array_equal(m.grid, np.where((grid >= 0) & (grid <= 10), 0, np.where(grid >= 90, 100, -1)))
+    assert np.array_equal(m.data, np.where((grid >= 0) & (grid <= 10), 0, np.where(grid >= 90, 100, -1)))
 
 
 def test_loads_the_map_server_fixtures_as_the_cpp_loader():
     # The same expectations as test/cpp/map_file_test.cpp expectTenByTen (P5, and P2 with comments and quotes).
     for name in ('ten_by_ten.yaml', 'ten_by_ten_ascii.yaml'):
         m = load_map(DATA / name)
-        assert m.grid.shape == (10, 10) and m.resolution == pytest.approx(0.1)
+        assert m.data.shape == (10, 10) and m.resolution == pytest.approx(0.1)
         assert m.origin == (-0.5, -0.5, 0.0)
-        g = m.grid  # g[row = y, column = x]
+        g = m.data  # g[row = y, column = x]
         assert (g[0, :] == 100).all() and (g[9, :] == 100).all() and (g[:, 0] == 100).all() and (g[:, 9] == 100).all()
         assert g[5, 5] == 0 and g[7, 6] == -1 and g[6, 7] == -1 and g[5, 6] == 0
         assert g[3, 3] == 100 and g[6, 3] == 0
@@ -83,18 +86,18 @@ def test_bad_files_name_the_file_and_the_field(tmp_path, text, field):
 
 
 def test_truncated_image_and_missing_yaml(tmp_path):
-    save_map(np.zeros((10, 10), dtype=np.int8), 0.05, (0, 0), tmp_path / 'm')
+    save_map(OccupancyMap(np.zeros((10, 10), dtype=np.int8), 0.05, (0, 0)), tmp_path / 'm')
     pgm = tmp_path / 'm.pgm'
     pgm.write_bytes(pgm.read_bytes()[:-7])
     with pytest.raises(MapFileError, match=r"field 'image': image file '.*m\.pgm': truncated pixel data: "
                                            r'expected 100 bytes, got 93'):
         load_map(tmp_path / 'm.yaml')
-    with pytest.raises(MapFileError, match=r"map file '.*nothing\.yaml': cannot read"):
+    with pytest.raises(MapFileError, match=r"map file '.*nothing\.yaml': cannot open: No such file or directory"):
         load_map(tmp_path / 'nothing.yaml')
     with pytest.raises(ValueError, match='non-empty'):
-        save_map(np.zeros((0, 4), dtype=np.int8), 0.05, (0, 0), tmp_path / 'e')
+        OccupancyMap(np.zeros((0, 4), dtype=np.int8), 0.05, (0, 0))
     with pytest.raises(ValueError, match='resolution'):
-        save_map(np.zeros((2, 2), dtype=np.int8), 0.0, (0, 0), tmp_path / 'e')
+        OccupancyMap(np.zeros((2, 2), dtype=np.int8), 0.0, (0, 0))
 
 
 def test_crop_keeps_every_known_cell_at_its_place():
@@ -141,16 +144,70 @@ def test_committed_scene1_map_is_a_good_map_of_the_world():
     world = load_world(str(TOP / 'worlds' / 'scene1.yaml'))
     m = load_map(TOP / 'maps' / 'scene1.yaml')
     assert m.resolution == pytest.approx(0.05) and m.origin[2] == 0.0
-    assert m.grid.size * 1 < 100_000, 'keep the committed map small (cropped to the known cells)'
-    q = map_quality(world, m.grid, m.resolution, m.origin)
+    assert m.data.size * 1 < 100_000, 'keep the committed map small (cropped to the known cells)'
+    q = map_quality(world, m.data, m.resolution, m.origin)
     assert q.surface_fraction >= 0.95, q
     assert q.wall_fraction >= 0.9, q
     assert q.floor_known_fraction >= 0.95, q
     assert q.free_inside_obstacles == 0, q
 
     def cell(x, y):
-        return m.grid[int((y - m.origin[1]) / m.resolution), int((x - m.origin[0]) / m.resolution)]
+        return m.data[int((y - m.origin[1]) / m.resolution), int((x - m.origin[0]) / m.resolution)]
 
     assert cell(-2.7, -2.0) == 0, 'start pose'
     assert cell(2.8, -1.85) != 0, 'the drop-off point lies on the table, not on free floor'
     assert cell(0.6, -0.2) == 0, 'block region'
+
+
+def _shared_cases():
+    """test/data/map_cases/cases.txt: (file, verdict) rows, the same table test/cpp/map_file_test.cpp checks."""
+    rows = [line.split('\t') for line in (DATA / 'map_cases' / 'cases.txt').read_text().splitlines()
+            if line and not line.startswith('#')]
+    assert len(rows) >= 45 and all(len(r) == 2 for r in rows)
+    return rows
+
+
+@pytest.mark.parametrize('name, expected', _shared_cases())
+def test_shared_cases_as_the_cpp_loader(name, expected):
+    """Every YAML float spelling accepted, resolution within [1e-4, 100], at most 2^28 cells, the same messages."""
+    folder = str(DATA / 'map_cases')
+    if expected.startswith('ok '):
+        width, height, resolution, total = expected.split()[1:]
+        m = load_map(f'{folder}/{name}')
+        assert (m.width, m.height, int(m.data.astype(np.int64).sum())) == (int(width), int(height), int(total))
+        assert m.resolution == float(resolution)
+    else:
+        with pytest.raises(MapFileError) as err:
+            load_map(f'{folder}/{name}')
+        assert str(err.value) == expected.replace('{dir}', folder)
+
+
+def test_a_header_claiming_more_pixels_than_the_file_holds_allocates_nothing():
+    """Loads each lying PGM in a fresh interpreter and reads its peak memory (getrusage maxrss) against a baseline."""
+    script = ("import resource, sys\nfrom alandr.mapping.map_files import MapFileError, load_map, read_pgm\n"
+              "read_pgm(sys.argv[1] + '/../ten_by_ten.pgm')\n"
+              "base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+              "for name in sys.argv[2:]:\n"
+              "    try:\n        load_map(f'{sys.argv[1]}/{name}.yaml')\n        sys.exit(name + ' loaded')\n"
+              "    except MapFileError:\n        pass\n"
+              "print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) / 1024)\n")
+    names = ['pgm_999999999', 'pgm_30000', 'pgm_p2_30000', 'pgm_at_limit_truncated', 'pgm_p2_at_limit_truncated']
+    out = subprocess.run([sys.executable, '-c', script, str(DATA / 'map_cases')] + names, check=True,
+                         stdout=subprocess.PIPE, text=True).stdout
+    assert float(out) < 16.0, f'peak memory grew by {out.strip()} MB'
+
+
+def test_the_map_type_is_strict():
+    m = OccupancyMap(np.array([[0, 100], [-1, 0]], dtype=np.int16), 0.05, (1.0, 2.0))
+    assert m.data.dtype == np.int8 and m.origin == (1.0, 2.0, 0.0) and (m.width, m.height) == (2, 1 + 1)
+    for bad, match in [((np.zeros((2, 2)), 0.05, (0, 0)), 'int8'),
+                       ((np.array([[300]]), 0.05, (0, 0)), 'int8'),
+                       ((np.zeros(4, dtype=np.int8), 0.05, (0, 0)), '2-D'),
+                       ((np.zeros((2, 2), dtype=np.int8), 1e-9, (0, 0)), 'resolution'),
+                       ((np.zeros((2, 2), dtype=np.int8), 1e9, (0, 0)), 'resolution'),
+                       ((np.zeros((2, 2), dtype=np.int8), 0.05, (0, float('nan'))), 'origin'),
+                       ((np.zeros((2, 2), dtype=np.int8), 0.05, (0,)), 'origin')]:
+        with pytest.raises(ValueError, match=match):
+            OccupancyMap(*bad)
+    with pytest.raises(ValueError, match='unrotated'):
+        OccupancyMap(np.zeros((2, 2), dtype=np.int8), 0.05, (0, 0, 0.5)).extent()

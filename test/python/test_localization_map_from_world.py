@@ -4,6 +4,7 @@ import pathlib
 
 import numpy as np
 
+from alandr.mapping.map_files import read_pgm
 from alandr.sim.world import load_world
 from alandr.tools import map_from_world
 
@@ -12,13 +13,6 @@ TOP = pathlib.Path(__file__).resolve().parents[2]
 
 def _cell(origin, resolution, x, y):
     return int((y - origin[1]) / resolution), int((x - origin[0]) / resolution)
-
-
-def _read_pgm(path):
-    data = path.read_bytes()
-    header = [line for line in data.split(b'\n', 4)[:4] if not line.startswith(b'#')]
-    width, height = (int(v) for v in header[1].split())
-    return np.frombuffer(data[-width * height:], dtype=np.uint8).reshape(height, width)
 
 
 def test_scene1_walls_obstacles_and_free_floor():
@@ -41,18 +35,21 @@ def test_scene1_walls_obstacles_and_free_floor():
     assert map_from_world.rasterize(world, 0.05, 0.9)[0][_cell(origin, 0.05, 2.8, -2.0)] == 0
 
 
-def test_written_files_follow_map_saver_and_the_fixture_is_current(tmp_path):
+def test_written_files_follow_map_saver_and_the_fixture_is_current(tmp_path, capsys):
     world = load_world(str(TOP / 'worlds' / 'scene1.yaml'))
     grid, origin = map_from_world.rasterize(world, 0.05, 0.19)
-    yaml_path = map_from_world.save_map_server(grid, origin, 0.05, tmp_path / 'scene1')
-    text = yaml_path.read_text()
+    assert map_from_world.main([str(TOP / 'worlds' / 'scene1.yaml'), '-f', str(tmp_path / 'scene1'),
+                                '--height', '0.19']) == 0
+    assert capsys.readouterr().out == f'map_from_world: 173 x 133 cells at 0.05 m -> {tmp_path / "scene1.yaml"}\n'
+    text = (tmp_path / 'scene1.yaml').read_text()
     assert text.startswith('image: scene1.pgm\nresolution: 0.050000\norigin: [-4.325000, -3.325000, 0.000000]\n')
-    pixels = _read_pgm(tmp_path / 'scene1.pgm')
+    pixels = read_pgm(tmp_path / 'scene1.pgm')
     assert pixels.shape == grid.shape
     # Image row 0 is the map's top row.
     assert np.array_equal(np.flipud(pixels) == 0, grid == 100)
     assert np.array_equal(np.flipud(pixels) == 254, grid == 0)
-    fixture = _read_pgm(TOP / 'test' / 'data' / 'scene1_world_map.pgm')
+    fixture = read_pgm(TOP / 'test' / 'data' / 'scene1_world_map.pgm')
+    assert (tmp_path / 'scene1.pgm').read_bytes() == (TOP / 'test' / 'data' / 'scene1_world_map.pgm').read_bytes()
     assert np.array_equal(fixture, pixels), 'regenerate: scripts/map_from_world worlds/scene1.yaml ' \
                                             '-f test/data/scene1_world_map'
     expected_yaml = text.replace('scene1.pgm', 'scene1_world_map.pgm')

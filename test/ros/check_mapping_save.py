@@ -71,14 +71,14 @@ class MappingSave(unittest.TestCase):
             self.assertAlmostEqual(dc, round(dc), places=3)
             self.assertAlmostEqual(dr, round(dr), places=3)
             c0, r0 = int(round(dc)), int(round(dr))
-            rows, cols = mine.grid.shape
+            rows, cols = mine.data.shape
             self.assertTrue(0 <= r0 and 0 <= c0 and r0 + rows <= info.height and c0 + cols <= info.width,
                             f'{cols} x {rows} cells at ({c0}, {r0}) outside the SLAM grid {info.width} x {info.height}')
             cells = np.array(slam.data, dtype=np.int16).reshape(info.height, info.width)
             window = thresholded(cells[r0:r0 + rows, c0:c0 + cols])
             known = np.count_nonzero(window >= 0)
             self.assertGreater(known, 1000, 'the SLAM map knows only %d cells' % known)
-            differ = np.count_nonzero(window != mine.grid)
+            differ = np.count_nonzero(window != mine.data)
             self.assertLessEqual(differ, 0.01 * known, f'{differ} of {known} known cells differ from the SLAM map')
             outside = np.count_nonzero(thresholded(cells) >= 0) - known
             self.assertEqual(outside, 0, f'{outside} known cells of the SLAM map were cropped away')
@@ -96,10 +96,10 @@ class MappingSave(unittest.TestCase):
             self.assertAlmostEqual(served.info.origin.position.x, mine.origin[0], places=5)
             self.assertAlmostEqual(served.info.origin.position.y, mine.origin[1], places=5)
             served_cells = np.array(served.data, dtype=np.int8).reshape(rows, cols)
-            self.assertTrue(np.array_equal(served_cells, mine.grid), 'map_server and map_files disagree')
+            self.assertTrue(np.array_equal(served_cells, mine.data), 'map_server and map_files disagree')
 
             # Walls where the world has them (the map frame is the world frame: slam_node got the start pose).
-            quality = map_quality(load_world(rospy.get_param('~world')), mine.grid, mine.resolution, mine.origin)
+            quality = map_quality(load_world(rospy.get_param('~world')), mine.data, mine.resolution, mine.origin)
             rospy.loginfo('check_mapping_save: %s: %d x %d cells; %s', expected, cols, rows, quality)
             self.assertGreaterEqual(quality.surface_fraction, float(rospy.get_param('~min_surface_fraction', 0.95)),
                                     str(quality))

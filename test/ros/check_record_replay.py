@@ -34,7 +34,9 @@ from nav_msgs.srv import GetMap
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from waiting import wait_for  # noqa: E402
 
-from alandr.figures.grid import OccupancyMap, compare_maps, load_map_server, save_map_server  # noqa: E402
+from alandr.figures.grid import compare_maps  # noqa: E402
+from alandr.mapping.map_files import OccupancyMap, load_map as load_map_server  # noqa: E402
+from alandr.mapping.map_files import save_map as save_map_server  # noqa: E402
 
 TOPICS = ['/scan', '/tf', '/tf_static', '/clock', '/ground_truth', '/sim/start_pose']
 

@@ -25,7 +25,7 @@ import numpy as np
 from alandr.figures import draw
 from alandr.figures.geometry import (as_track, interpolate, inverse, localisation_errors, path_length,
                                      path_tracking, sample_poses, scan_points, transform_points, transform_track)
-from alandr.figures.grid import OccupancyMap
+from alandr.mapping.map_files import OccupancyMap
 
 IDENTITY = (0.0, 0.0, 0.0)
 

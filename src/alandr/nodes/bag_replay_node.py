@@ -43,7 +43,7 @@ from tf2_msgs.msg import TFMessage
 
 from alandr.figures.draw import draw_map
 from alandr.figures.geometry import localisation_errors
-from alandr.figures.grid import OccupancyMap, save_map_server
+from alandr.mapping.map_files import OccupancyMap, save_map as save_map_server
 
 
 def _pose_row(stamp, pose):

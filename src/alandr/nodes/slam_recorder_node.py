@@ -22,7 +22,7 @@ from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetMap
 from std_msgs.msg import Bool, String
 
-from alandr.mapping.map_files import crop_to_known, map_quality, save_map
+from alandr.mapping.map_files import OccupancyMap, crop_to_known, map_quality, save_map
 from alandr.mapping.plots import save_map_png, save_trajectory_png
 from alandr.sim.world import load_world
 
@@ -122,7 +122,7 @@ def main():
         if crop_margin >= 0:
             cells, origin = crop_to_known(cells, grid.info.resolution, origin, crop_margin)
         try:
-            path = save_map(cells, grid.info.resolution, origin, map_base, occupied, free)
+            path = save_map(OccupancyMap(cells, grid.info.resolution, origin), map_base, occupied, free).yaml
         except (OSError, ValueError) as e:
             rospy.logerr('slam_recorder: cannot write the map %s.yaml: %s', map_base, e)
             return

@@ -19,7 +19,7 @@ import argparse
 import math
 import numpy as np
 
-from alandr.mapping.map_files import save_map
+from alandr.mapping.map_files import OccupancyMap, save_map
 from alandr.robot import load_robot
 from alandr.sim.world import load_world
 
@@ -70,12 +70,6 @@ def rasterize(world, resolution, height):
     return grid, (ox, oy)
 
 
-def save_map_server(grid, origin, resolution, base):
-    """Writes BASE.pgm and BASE.yaml in map_saver's format (alandr.mapping.map_files.save_map); returns the YAML
-    path."""
-    return save_map(grid, resolution, (origin[0], origin[1], 0.0), base, creator='alandr map_from_world')
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('world', help='world file (worlds/*.yaml)')
@@ -87,6 +81,6 @@ def main(argv=None):
     height = args.height if args.height is not None else load_robot().laser_pose[2]
     world = load_world(args.world)
     grid, origin = rasterize(world, args.resolution, height)
-    path = save_map_server(grid, origin, args.resolution, args.name)
-    print(f'map_from_world: {grid.shape[1]} x {grid.shape[0]} cells at {args.resolution} m -> {path}')
+    saved = save_map(OccupancyMap(grid, args.resolution, origin), args.name, creator='alandr map_from_world')
+    print(f'map_from_world: {grid.shape[1]} x {grid.shape[0]} cells at {args.resolution} m -> {saved.yaml}')
     return 0

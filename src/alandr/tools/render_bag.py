@@ -21,8 +21,8 @@ import sys
 import numpy as np
 
 from alandr.figures.geometry import compose, interpolate, inverse, transform_points
-from alandr.figures.grid import OccupancyMap
 from alandr.figures.mission import MissionData, Scan, laser_pose_from_robot, render
+from alandr.mapping.map_files import OccupancyMap
 from alandr.robot import DEFAULT_FILE as ROBOT_FILE, load_robot
 from alandr.sim.world import PACKAGE, load_world
 
