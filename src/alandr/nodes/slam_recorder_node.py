@@ -157,7 +157,10 @@ def main():
             state['grid_t'] = now
             fetch_map(0.5)
         if state['done']:
-            rospy.sleep(1.0)
+            try:
+                rospy.sleep(1.0)
+            except rospy.ROSInterruptException:
+                pass  # shutting down: write what was recorded all the same
             write()
             if exit_when_written:
                 rospy.signal_shutdown('mapping run recorded')
