@@ -135,6 +135,19 @@ void HectorSlam::reset(const Pose2D& pose)
 SlamUpdateResult HectorSlam::update(const ScanInput& scan)
 {
   SlamUpdateResult r;
+  resetOnTimeJump(scan, r);
+  const Prediction prediction = predict(scan);
+  r.prediction = prediction.pose;
+  const bool match_accepted = correct(scan, prediction, r);
+  updateMap(scan, match_accepted, r);
+  have_scan_ = true;
+  r.pose = pose_;
+  r.covariance = covariance_;
+  return r;
+}
+
+void HectorSlam::resetOnTimeJump(const ScanInput& scan, SlamUpdateResult& r)
+{
   if (have_scan_ && scan.stamp < last_stamp_ - params_.time_jump_reset_s)
   {
     std::ostringstream ss;
@@ -143,111 +156,106 @@ SlamUpdateResult HectorSlam::update(const ScanInput& scan)
     reset(reset_pose_);
     r.status = UpdateStatus::RESET_TIME_JUMP;
   }
+}
 
-  // (1) prediction
-  Pose2D prediction = pose_;
-  bool still = false;      // the odometry reports no translation since the last scan
-  double odom_turn = 0.0;  // |rotation| the odometry reports since the last scan (rad)
+HectorSlam::Prediction HectorSlam::predict(const ScanInput& scan)
+{
+  Prediction p;
+  p.pose = pose_;
   if (have_scan_ && params_.use_odometry_prior && scan.has_odom && have_odom_)
   {
     const Pose2D odom_step = between(last_odom_, scan.odom_pose);
-    prediction = compose(pose_, odom_step);
-    still = translationNorm(odom_step) < params_.prior_still_trans_m;
-    odom_turn = std::abs(odom_step.theta);
+    p.pose = compose(pose_, odom_step);
+    p.still = translationNorm(odom_step) < params_.prior_still_trans_m;
+    p.odom_turn = std::abs(odom_step.theta);
   }
-  r.prediction = prediction;
   if (scan.has_odom)
   {
     last_odom_ = scan.odom_pose;
     have_odom_ = true;
   }
   last_stamp_ = scan.stamp;
+  return p;
+}
 
-  bool accept_map_update = true;
+bool HectorSlam::correct(const ScanInput& scan, const Prediction& prediction, SlamUpdateResult& r)
+{
   if (!have_scan_)
   {
     if (r.status != UpdateStatus::RESET_TIME_JUMP)
     {
       r.status = UpdateStatus::FIRST_SCAN;
     }
-    pose_ = prediction;
+    pose_ = prediction.pose;
+    return true;
   }
-  else if (static_cast<int>(scan.points_base.size()) < params_.match_min_points)
+  if (static_cast<int>(scan.points_base.size()) < params_.match_min_points)
   {
     r.status = UpdateStatus::TOO_FEW_POINTS;
     r.message = "only " + std::to_string(scan.points_base.size()) + " usable scan points: pose from odometry";
-    pose_ = prediction;
-    accept_map_update = false;
+    pose_ = prediction.pose;
+    return false;
   }
-  else
+  // Coarse-to-fine match, then accept it or fall back to the prediction.
+  RotationSearch search;
+  search.range_rad = params_.match_rotation_search;
+  search.step_rad = params_.match_rotation_search_step;
+  search.score_margin = params_.match_rotation_search_margin;
+  r.match = map_->match(prediction.still ? still_matcher_ : matcher_, scan.points_base, prediction.pose,
+                        params_.match_iterations, prediction.pose, search);
+  const Pose2D corr = between(prediction.pose, r.match.pose);
+  const bool too_far = translationNorm(corr) > params_.match_max_correction_m ||
+                       std::abs(corr.theta) > params_.match_max_correction_rad +
+                                                  params_.match_max_correction_rad_per_rad * prediction.odom_turn;
+  if (r.match.degenerate || too_far || r.match.score < params_.match_min_score)
   {
-    // (2) coarse-to-fine match
-    RotationSearch search;
-    search.range_rad = params_.match_rotation_search;
-    search.step_rad = params_.match_rotation_search_step;
-    search.score_margin = params_.match_rotation_search_margin;
-    r.match = map_->match(still ? still_matcher_ : matcher_, scan.points_base, prediction, params_.match_iterations,
-                          prediction, search);
-    const Pose2D corr = between(prediction, r.match.pose);
-    const bool too_far =
-        translationNorm(corr) > params_.match_max_correction_m ||
-        std::abs(corr.theta) > params_.match_max_correction_rad + params_.match_max_correction_rad_per_rad * odom_turn;
-    // (3) accept or fall back
-    if (r.match.degenerate || too_far || r.match.score < params_.match_min_score)
-    {
-      r.status = UpdateStatus::REJECTED_MATCH;
-      std::ostringstream ss;
-      ss << "match rejected ("
-         << (r.match.degenerate ? "degenerate"
-             : too_far          ? "correction too large"
-                                : "low score")
-         << ", score " << r.match.score << "): pose from odometry";
-      r.message = ss.str();
-      pose_ = prediction;
-      accept_map_update = false;
-    }
-    else
-    {
-      r.status = paused_ ? UpdateStatus::PAUSED : UpdateStatus::MATCHED;
-      pose_ = r.match.pose;
-      covariance_ = r.match.covariance;
-    }
+    r.status = UpdateStatus::REJECTED_MATCH;
+    std::ostringstream ss;
+    ss << "match rejected ("
+       << (r.match.degenerate ? "degenerate"
+           : too_far          ? "correction too large"
+                              : "low score")
+       << ", score " << r.match.score << "): pose from odometry";
+    r.message = ss.str();
+    pose_ = prediction.pose;
+    return false;
   }
+  r.status = paused_ ? UpdateStatus::PAUSED : UpdateStatus::MATCHED;
+  pose_ = r.match.pose;
+  covariance_ = r.match.covariance;
+  return true;
+}
 
-  // (4) map update
+void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdateResult& r)
+{
   const Pose2D moved = between(last_map_update_pose_, pose_);
   const bool first = map_updates_ == 0;
   const bool far_enough = translationNorm(moved) > params_.map_update_distance_thresh ||
                           std::abs(moved.theta) > params_.map_update_angle_thresh;
-  if (!paused_ && (first || (accept_map_update && far_enough)))
-  {
-    r.extent = map_->integrate(scan.points_base, pose_, compose(pose_, scan.laser_in_base), params_.map_grow,
-                               params_.map_edge_margin);
-    r.map_updated = true;
-    last_map_update_pose_ = pose_;
-    ++map_updates_;
-    if (r.extent.grown)
-    {
-      std::ostringstream ss;
-      ss << "map grown to " << r.extent.limits.sizeX() << " x " << r.extent.limits.sizeY() << " cells, origin ("
-         << r.extent.limits.origin().x() << ", " << r.extent.limits.origin().y() << ")";
-      r.message += (r.message.empty() ? "" : "; ") + ss.str();
-    }
-    else if (r.extent.near_edge)
-    {
-      std::ostringstream ss;
-      ss << "robot near the map edge (map_grow false): " << r.extent.points_outside << " end points outside the map";
-      r.message += (r.message.empty() ? "" : "; ") + ss.str();
-    }
-  }
-  else
+  if (paused_ || !(first || (match_accepted && far_enough)))
   {
     r.extent.limits = map_->finest().limits();
+    return;
   }
-  have_scan_ = true;
-  r.pose = pose_;
-  r.covariance = covariance_;
-  return r;
+  r.extent = map_->integrate(scan.points_base, pose_, compose(pose_, scan.laser_in_base), params_.map_grow,
+                             params_.map_edge_margin);
+  r.map_updated = true;
+  last_map_update_pose_ = pose_;
+  ++map_updates_;
+  std::ostringstream ss;
+  if (r.extent.grown)
+  {
+    ss << "map grown to " << r.extent.limits.sizeX() << " x " << r.extent.limits.sizeY() << " cells, origin ("
+       << r.extent.limits.origin().x() << ", " << r.extent.limits.origin().y() << ")";
+  }
+  else if (r.extent.near_edge)
+  {
+    ss << "robot near the map edge (map_grow false): " << r.extent.points_outside << " end points outside the map";
+  }
+  if (!ss.str().empty())
+  {
+    r.message += (r.message.empty() ? "" : "; ") + ss.str();
+  }
 }
 }  // namespace slam
 }  // namespace alandr

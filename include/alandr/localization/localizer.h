@@ -155,6 +155,13 @@ public:
   Pose2D randomFreePose(std::mt19937& rng) const;
 
 private:
+  /// processScan's steps. acceptInput: false when the scan or odometry is unusable (out.message says why).
+  bool acceptInput(const RangeScan& scan, const Pose2D& odom_pose, ScanOutcome& out);
+  /// The subsampled beams' end points in base_link into endpoints_; false when the range limits are unusable.
+  bool selectBeams(const RangeScan& scan, double& max_range, ScanOutcome& out);
+  /// The annealing scale of the log likelihood (1 once converged); updates converged_.
+  double annealingScale();
+  void resampleIfDue(const SensorUpdateStats& stats, double scale, ScanOutcome& out);
   void ensureField(double max_range);
   void estimate();
   void roughen(double sigma);

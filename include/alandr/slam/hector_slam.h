@@ -152,7 +152,20 @@ public:
   }
 
 private:
+  /// The odometry's prediction for a scan, and what it says about the motion since the last scan.
+  struct Prediction
+  {
+    Pose2D pose;
+    bool still = false;      ///< the odometry reports no translation since the last scan
+    double odom_turn = 0.0;  ///< |rotation| the odometry reports since the last scan (rad)
+  };
+
   grid::MapLimits initialLimits(const Pose2D& start) const;
+  void resetOnTimeJump(const ScanInput& scan, SlamUpdateResult& r);
+  Prediction predict(const ScanInput& scan);
+  /// Sets pose_ from the match (or the prediction when there is none or it is refused); false: no map update.
+  bool correct(const ScanInput& scan, const Prediction& prediction, SlamUpdateResult& r);
+  void updateMap(const ScanInput& scan, bool match_accepted, SlamUpdateResult& r);
 
   SlamParams params_;
   ScanMatcher matcher_;

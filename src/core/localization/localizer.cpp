@@ -225,16 +225,75 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   out.pose = pose_;
   out.covariance = covariance_;
   out.particles = static_cast<int>(filter_.particles().size());
+  if (!acceptInput(scan, odom_pose, out))
+  {
+    return out;
+  }
+  const Pose2D delta = between(last_update_odom_, odom_pose);
+  const bool moved = translationNorm(delta) > params_.update_min_d || std::abs(delta.theta) > params_.update_min_a;
+  if (!moved && !force_update_)
+  {
+    out.status = ScanOutcome::Status::NOT_MOVED;
+    out.pose = compose(map_to_odom_, odom_pose);
+    return out;
+  }
+  double max_range = 0.0;
+  if (!selectBeams(scan, max_range, out))
+  {
+    return out;
+  }
+  if (endpoints_.empty())
+  {
+    out.status = ScanOutcome::Status::NO_VALID_BEAMS;
+    out.message = "no valid beam in the scan";
+    out.pose = compose(map_to_odom_, odom_pose);
+    return out;
+  }
+  ensureField(max_range);
+
+  if (moved)
+  {
+    filter_.predict(motion_, last_update_odom_, odom_pose, rng_);
+  }
+  last_update_odom_ = odom_pose;
+  const LikelihoodField& field = *field_;
+  const double scale = annealingScale();
+  out.likelihood_scale = scale;
+  // The recovery monitor sees the unscaled per-beam likelihood, so that annealing does not fake a likelihood drop.
+  const double recovery_exponent = model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB
+                                       ? 1.0 / (scale * static_cast<double>(endpoints_.size()))
+                                       : 1.0;
+  // w_slow is the reference likelihood of a localised filter: it learns only while the set is compact, not from a set
+  // spread over several hypotheses (global localisation, recovery), whose low average would make any wrong mode it
+  // then settles on look good.
+  const auto log_weight = [&field, scale, this](const Pose2D& pose)
+  { return scale * field.scanLogWeight(pose, endpoints_); };
+  const SensorUpdateStats stats = filter_.update(log_weight, recovery_exponent, converged_);
+  out.w_slow = filter_.recovery().wSlow();
+  out.w_fast = filter_.recovery().wFast();
+  estimate();
+  map_to_odom_ = compose(pose_, inverse(odom_pose));
+  force_update_ = false;
+  resampleIfDue(stats, scale, out);
+  out.status = ScanOutcome::Status::UPDATED;
+  out.pose = pose_;
+  out.covariance = covariance_;
+  out.particles = static_cast<int>(filter_.particles().size());
+  return out;
+}
+
+bool Localizer::acceptInput(const RangeScan& scan, const Pose2D& odom_pose, ScanOutcome& out)
+{
   if (scan.ranges.size() != scan.angles.size())
   {
     out.message = "scan has " + std::to_string(scan.ranges.size()) + " ranges but " +
                   std::to_string(scan.angles.size()) + " angles";
-    return out;
+    return false;
   }
   if (!finitePose(odom_pose) || !std::isfinite(scan.stamp))
   {
     out.message = "non-finite odometry pose or stamp";
-    return out;
+    return false;
   }
   if (have_stamp_ && scan.stamp < last_stamp_)
   {
@@ -253,23 +312,18 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
     have_odom_ = true;
     force_update_ = true;
   }
+  return true;
+}
 
-  const Pose2D delta = between(last_update_odom_, odom_pose);
-  const bool moved = translationNorm(delta) > params_.update_min_d || std::abs(delta.theta) > params_.update_min_a;
-  if (!moved && !force_update_)
-  {
-    out.status = ScanOutcome::Status::NOT_MOVED;
-    out.pose = compose(map_to_odom_, odom_pose);
-    return out;
-  }
-
+bool Localizer::selectBeams(const RangeScan& scan, double& max_range, ScanOutcome& out)
+{
   const double min_range = params_.laser_min_range > 0.0 ? params_.laser_min_range : scan.range_min;
-  const double max_range = params_.laser_max_range > 0.0 ? params_.laser_max_range : scan.range_max;
+  max_range = params_.laser_max_range > 0.0 ? params_.laser_max_range : scan.range_max;
   if (!(max_range > 0.0) || !std::isfinite(max_range) || !(max_range > min_range))
   {
     out.message =
         "unusable range limits: range_min " + std::to_string(min_range) + ", range_max " + std::to_string(max_range);
-    return out;
+    return false;
   }
   // amcl's beam subsample: every step-th beam so that about laser_max_beams are tried.
   const size_t n = scan.ranges.size();
@@ -286,21 +340,11 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
     endpoints_.push_back(transformPoint(laser_in_base_, Eigen::Vector2d(r * std::cos(a), r * std::sin(a))));
   }
   out.beams_used = static_cast<int>(endpoints_.size());
-  if (endpoints_.empty())
-  {
-    out.status = ScanOutcome::Status::NO_VALID_BEAMS;
-    out.message = "no valid beam in the scan";
-    out.pose = compose(map_to_odom_, odom_pose);
-    return out;
-  }
-  ensureField(max_range);
+  return true;
+}
 
-  if (moved)
-  {
-    filter_.predict(motion_, last_update_odom_, odom_pose, rng_);
-  }
-  last_update_odom_ = odom_pose;
-  const LikelihoodField& field = *field_;
+double Localizer::annealingScale()
+{
   // Annealing (not in amcl): while the particles are spread wider than laser_sigma_hit, the product model's log
   // likelihood is scaled by (sigma_hit / sigma_eff)^2 with sigma_eff = their position spread, clamped to
   // laser_sigma_hit_max. This is the Gaussian term's likelihood for sigma_eff, so a particle 20 cm from the truth is
@@ -308,55 +352,37 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   const PoseCluster all = particleStatistics(filter_.particles());
   const double spread = std::sqrt(std::max(0.0, all.covariance(0, 0) + all.covariance(1, 1)));
   converged_ = spread <= CONVERGED_SPREAD_M;
-  double scale = 1.0;
-  double sigma_eff = params_.laser_sigma_hit;
-  if (model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB && params_.laser_sigma_hit_max > params_.laser_sigma_hit)
+  if (model_type_ != LaserModelType::LIKELIHOOD_FIELD_PROB || !(params_.laser_sigma_hit_max > params_.laser_sigma_hit))
   {
-    sigma_eff = std::min(params_.laser_sigma_hit_max, std::max(params_.laser_sigma_hit, spread));
-    scale = (params_.laser_sigma_hit / sigma_eff) * (params_.laser_sigma_hit / sigma_eff);
+    return 1.0;
   }
-  out.likelihood_scale = scale;
-  // The recovery monitor sees the unscaled per-beam likelihood, so that annealing does not fake a likelihood drop.
-  const double recovery_exponent = model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB
-                                       ? 1.0 / (scale * static_cast<double>(endpoints_.size()))
-                                       : 1.0;
-  // w_slow is the reference likelihood of a localised filter: it learns only while the set is compact, not from a set
-  // spread over several hypotheses (global localisation, recovery), whose low average would make any wrong mode it
-  // then settles on look good.
-  const auto log_weight = [&field, scale, this](const Pose2D& pose)
-  { return scale * field.scanLogWeight(pose, endpoints_); };
-  const SensorUpdateStats stats = filter_.update(log_weight, recovery_exponent, converged_);
-  out.w_slow = filter_.recovery().wSlow();
-  out.w_fast = filter_.recovery().wFast();
-  estimate();
-  map_to_odom_ = compose(pose_, inverse(odom_pose));
-  force_update_ = false;
+  const double sigma_eff = std::min(params_.laser_sigma_hit_max, std::max(params_.laser_sigma_hit, spread));
+  return (params_.laser_sigma_hit / sigma_eff) * (params_.laser_sigma_hit / sigma_eff);
+}
 
+void Localizer::resampleIfDue(const SensorUpdateStats& stats, double scale, ScanOutcome& out)
+{
   // Selective resampling (not in amcl): with resample_min_ess > 0, only when the effective sample size has fallen
   // below that fraction of the set, so that weights keep accumulating the evidence of several scans while they are
   // still spread (global localisation) instead of collapsing onto the first good-looking mode.
   const bool degenerate = params_.resample_min_ess <= 0.0 ||
                           stats.effective_sample_size < params_.resample_min_ess * filter_.particles().size();
-  if (++updates_since_resample_ >= params_.resample_interval && degenerate)
+  if (++updates_since_resample_ < params_.resample_interval || !degenerate)
   {
-    updates_since_resample_ = 0;
-    // Random particles only when the filter believes it is localised (a compact set) but fits worse than it used to:
-    // a set that is still spread needs no more spreading.
-    const bool recovery = params_.recovery_alpha_slow > 0.0 && params_.recovery_alpha_fast > 0.0 && converged_;
-    out.random_particles = filter_.resample(
-        rng_, recovery ? ParticleFilter::PoseSampler([this](std::mt19937& rng) { return randomFreePose(rng); })
-                       : ParticleFilter::PoseSampler());
-    out.resampled = true;
-    if (scale < 1.0)
-    {
-      roughen(params_.laser_sigma_hit);
-    }
+    return;
   }
-  out.status = ScanOutcome::Status::UPDATED;
-  out.pose = pose_;
-  out.covariance = covariance_;
-  out.particles = static_cast<int>(filter_.particles().size());
-  return out;
+  updates_since_resample_ = 0;
+  // Random particles only when the filter believes it is localised (a compact set) but fits worse than it used to:
+  // a set that is still spread needs no more spreading.
+  const bool recovery = params_.recovery_alpha_slow > 0.0 && params_.recovery_alpha_fast > 0.0 && converged_;
+  out.random_particles = filter_.resample(
+      rng_, recovery ? ParticleFilter::PoseSampler([this](std::mt19937& rng) { return randomFreePose(rng); })
+                     : ParticleFilter::PoseSampler());
+  out.resampled = true;
+  if (scale < 1.0)
+  {
+    roughen(params_.laser_sigma_hit);
+  }
 }
 }  // namespace localization
 }  // namespace alandr
