@@ -6,9 +6,11 @@
 //
 // JSON: scans, ms_per_scan_mean, ms_per_scan_p99 (filter + matching + map update: CPU time of the one thread),
 // ate_rmse_m (after rigid 2-D alignment to the reference), ate_unaligned_m, rpe_trans_mean_m, rpe_rot_mean_deg (pose
-// pairs ~1 m of travel apart), lost, plus diagnostic counts. DIR gets trajectory.csv (scan,t,x,y,theta: base_link in
-// map, one row per input scan in input order) and map.png (finest level; white free, black occupied, grey unknown,
-// north up). The reference is a CARMEN log's corrected poses, or /ground_truth in a bag.
+// pairs ~1 m of travel apart), lost, plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the
+// reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets
+// trajectory.csv (scan,t,x,y,theta: base_link in map, one row per input scan in input order) and map.png (finest level;
+// white free, black occupied, grey unknown, north up). The reference is a CARMEN log's corrected poses, or
+// /ground_truth in a bag.
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -59,13 +61,15 @@ int usage(const char* msg)
   return 2;
 }
 
-std::vector<BenchScan> loadCarmen(const std::string& path)
+std::vector<BenchScan> loadCarmen(const std::string& path, std::string& skipped_json)
 {
   const auto log = alandr::io::readCarmenLogFile(path);
   for (const auto& w : log.warnings)
   {
     std::cerr << "slam_bench: " << w << std::endl;
   }
+  std::cerr << "slam_bench: " << path << ": " << alandr::io::carmenReadSummary(log) << std::endl;
+  skipped_json = alandr::io::carmenSkippedJson(log);
   std::vector<BenchScan> out;
   out.reserve(log.scans.size());
   for (const auto& s : log.scans)
@@ -223,9 +227,10 @@ int main(int argc, char** argv)
       }
     }
     std::vector<BenchScan> scans;
+    std::string skipped_json;  // a CARMEN log's skipped lines by reason
     if (!carmen.empty())
     {
-      scans = loadCarmen(carmen);
+      scans = loadCarmen(carmen, skipped_json);
     }
     else
     {
@@ -309,7 +314,7 @@ int main(int argc, char** argv)
               << ", \"lost\": " << (all_ref ? (m.lost ? "true" : "false") : "null")
               << ", \"off_pairs\": " << m.off_pairs << ", \"rejected_matches\": " << rejected
               << ", \"too_few_points\": " << skipped << ", \"resets\": " << resets << ", \"map_updates\": " << updates
-              << ", \"map_grown\": " << grown << "}" << std::endl;
+              << ", \"map_grown\": " << grown << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
   }
   catch (const std::exception& e)
   {

@@ -9,7 +9,8 @@
 // every scan with the corrected pose. The last stdout line is one JSON object: updates, ate_rmse_m (unaligned: the map
 // is the reference frame), max_error_m, lost_fraction (scans more than 1 m off), ms_per_update_mean (thread CPU time
 // of processScan() for the scans that updated the filter, so other load on the machine does not count),
-// particles_mean, and more. --set overrides a LocalizerParams field by its amcl name (e.g. --set min_particles=500).
+// particles_mean, skipped_lines (reason -> lines the reader skipped, include/alandr/io/carmen.h), skipped_lines_total,
+// and more. --set overrides a LocalizerParams field by its amcl name (e.g. --set min_particles=500).
 // --out DIR writes DIR/trajectory.csv (scan,t,x,y,theta) and the reference map DIR/reference_map.{yaml,pgm}.
 #include <time.h>
 
@@ -199,6 +200,7 @@ int main(int argc, char** argv)
     {
       std::cerr << "warning: " << w << "\n";
     }
+    std::cerr << "localizer_bench: " << carmen_path << ": " << alandr::io::carmenReadSummary(log) << "\n";
     const Pose2D laser_in_base(log.frontlaser_offset_m, 0.0, 0.0);
 
     alandr::localization::ReferenceMapParams map_params;
@@ -294,7 +296,7 @@ int main(int argc, char** argv)
          << ", \"map_cells\": [" << map.width << ", " << map.height << "], \"seed\": " << seed
          << ", \"laser_model_type\": \"" << params.laser_model_type << "\", \"min_particles\": " << params.min_particles
          << ", \"max_particles\": " << params.max_particles << ", \"laser_max_beams\": " << params.laser_max_beams
-         << ", \"laser_sigma_hit\": " << params.laser_sigma_hit << "}";
+         << ", \"laser_sigma_hit\": " << params.laser_sigma_hit << ", " << alandr::io::carmenSkippedJson(log) << "}";
     std::cout << json.str() << std::endl;
   }
   catch (const std::exception& e)

@@ -12,10 +12,12 @@ DATA = os.path.join(os.path.dirname(__file__), '..', 'data', 'carmen_tiny.log')
 
 def test_chained_odometry_does_not_leak_corrected_pose():
     with open(DATA) as f:
-        scans, offset, backsteps = carmen_to_bag.read_carmen(f)
+        log = carmen_to_bag.read_carmen(f)
+    scans = log.scans
     assert len(scans) == 3
-    assert offset == pytest.approx(0.1)
-    assert backsteps == 1
+    assert log.offset == pytest.approx(0.1)
+    assert log.backsteps == 1
+    assert log.skipped_total == 2  # one malformed ODOM and one truncated FLASER, as in carmen_test.cpp
     expected = [(0.5, 0.0, 0.0), (1.5, 0.0, 0.0), (1.5, 0.0, math.pi / 2)]
     for s, e in zip(scans, expected):
         assert s['odom'] == pytest.approx(e, abs=1e-9)

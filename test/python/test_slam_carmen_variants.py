@@ -41,8 +41,8 @@ def relative_motions(scans, keep):
                          ids=['drop3', 'start4', 'every_other'])
 def test_left_out_scans_keep_the_chained_odometry_across_the_gap(keep):
     lines = synthetic_log()
-    original, _, _ = carmen_to_bag.read_carmen(lines)
-    derived, _, _ = carmen_to_bag.read_carmen(carmen_variants.variant(lines, keep))
+    original = carmen_to_bag.read_carmen(lines).scans
+    derived = carmen_to_bag.read_carmen(carmen_variants.variant(lines, keep)).scans
     kept = [s for k, s in enumerate(original) if keep(k)]
     assert len(derived) == len(kept)
     assert [s['reference'] for s in derived] == pytest.approx([s['reference'] for s in kept], abs=1e-6)
