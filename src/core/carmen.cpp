@@ -405,7 +405,7 @@ CarmenLog readCarmenLogFile(const std::string& path)
                  (cut ? "in line " + std::to_string(lines + 1) + ": line " + std::to_string(lines + 1) +
                             " (cut off) and the rest of the file are lost"
                       : "after line " + std::to_string(lines) + ": the rest of the file is lost") +
-                 "; kept lines 1-" + std::to_string(lines);
+                 (lines > 0 ? "; kept lines 1-" + std::to_string(lines) : "; no whole line was read");
   }
   std::istringstream ss(data);
   parseLog(ss, path, log);

@@ -266,7 +266,7 @@ def read_carmen_file(path):
         truncation = ('%s: the gzip data ends early or is damaged (gzip: %s) ' % (path, error)
                       + ('in line %d: line %d (cut off) and the rest of the file are lost' % (lines + 1, lines + 1)
                          if cut else 'after line %d: the rest of the file is lost' % lines)
-                      + '; kept lines 1-%d' % lines)
+                      + ('; kept lines 1-%d' % lines if lines else '; no whole line was read'))
     _parse(data.split(b'\n'), path, log)
     if error is not None:
         log.truncated = True
