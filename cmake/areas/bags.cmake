@@ -3,4 +3,6 @@
 # pytest files test/python/test_figures_*.py run from tools/run_tests.sh.
 if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/record_replay.test)
+  # Issue 16: bad bags refused (exit 2), too few scans integrated (exit 1), the fixture replays (exit 0).
+  add_rostest(test/ros/replay_bad_bags.test)
 endif()

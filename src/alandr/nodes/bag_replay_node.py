@@ -12,16 +12,23 @@ Publishes: /tf (every transform except those whose parent or child is ~map_frame
   (continuing at real time from the bag's last time, so that SLAM's tf waits and timers expire).
   With ~ground_truth: subscribes ground_truth (nav_msgs/Odometry, world; evaluation only), compared with
   slam_out_pose.
-Service used: dynamic_map (nav_msgs/GetMap) once the player node ~player_node has come and gone.
+Services used: ~player_node/pause_playback (std_srvs/SetBool) to start the player (the launch starts it paused)
+  once the relay is subscribed to it; dynamic_map (nav_msgs/GetMap) once the player has come and gone.
 Writes: ~out_dir/~map_name.pgm + .yaml (map_saver format) and ~out_dir/~map_name.png (and, with ~ground_truth,
   ~out_dir/~map_name_errors.json: the replayed SLAM pose against ground truth, alandr.figures.geometry
-  .localisation_errors, world = map); then shuts down (the launch marks the node required, so the launch ends);
-  exit status 1 when no map could be saved.
-Parameters: ~out_dir (required), ~map_name (map), ~map_frame (map), ~ground_truth (false), ~player_node
-  (/replay_player), ~player_timeout_s (60 s wall: the player must show up within it), ~catch_up_timeout_s (10 s
-  wall: after the player is gone, wait this long at most for slam_out_pose to reach the last scan's stamp),
-  ~map_timeout_s (10 s wall), ~max_held_scans (200: a scan is passed on anyway when this many wait for tf),
-  ~base_frame (base_link: a scan waits for a transform to it stamped at or after the scan).
+  .localisation_errors, world = map); then shuts down (the launch marks the node required, so the launch ends).
+  ~status_file (when set): JSON {"status", "message", "scans_in_bag", "scans_integrated", "known_cells", "map"},
+  written however the node ends (`rosrun alandr replay_slam` reads it: roslaunch exits 0 whatever a node did).
+Exit status (alandr.mapping.bag_check): 0 the map was saved and SLAM integrated (published slam_out_pose for) at
+  least ~min_scan_fraction of the bag's scans; 1 the replay failed (too few scans integrated, a map with no known
+  cell, no map, no player); 2 the bag was refused before playing (~bag has no /scan messages, no tf odom_frame ->
+  base_frame or base_frame -> the scans' frame, no messages, unreadable or unindexed).
+Parameters: ~out_dir (required), ~bag ('': when set, checked before playing), ~status_file (''), ~map_name (map),
+  ~map_frame (map), ~odom_frame (odom), ~base_frame (base_link: also, a scan waits for a transform to it stamped at or
+  after the scan), ~min_scan_fraction (0.5), ~ground_truth (false), ~player_node (/replay_player),
+  ~player_timeout_s (60 s wall: the player must show up within it), ~catch_up_timeout_s (10 s wall: after the
+  player is gone, wait this long at most for slam_out_pose to reach the last scan's stamp), ~map_timeout_s (10 s
+  wall), ~max_held_scans (200: a scan is passed on anyway when this many wait for tf).
 """
 import collections
 import json
@@ -39,11 +46,14 @@ from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetMap
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
+from std_srvs.srv import SetBool
 from tf2_msgs.msg import TFMessage
 
 from alandr.figures.draw import draw_map
 from alandr.figures.geometry import localisation_errors
 from alandr.figures.grid import OccupancyMap, save_map_server
+from alandr.mapping.bag_check import BAD_BAG, FAILED, ReplayFrames, replay_verdict
+from alandr.tools.replay_slam import check_bag_file
 
 
 def _pose_row(stamp, pose):
@@ -66,16 +76,19 @@ class Relay:
         self.held = collections.deque()
         self.tf_stamp = None
         self.last_scan = None
+        self.scans = 0
         self.flush_all = False
         self.tf_pub = rospy.Publisher('/tf', TFMessage, queue_size=100)
         self.static_pub = rospy.Publisher('/tf_static', TFMessage, queue_size=10, latch=True)
         self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=50)
 
     def subscribe(self):
-        """Subscribe to the player's topics (rosbag play --wait-for-subscribers then starts)."""
-        rospy.Subscriber(rospy.get_param('~tf_in', 'bag/tf'), TFMessage, self.on_tf, queue_size=500)
-        rospy.Subscriber(rospy.get_param('~tf_static_in', 'bag/tf_static'), TFMessage, self.on_static, queue_size=10)
-        rospy.Subscriber(rospy.get_param('~scan_in', 'bag/scan'), LaserScan, self.on_scan, queue_size=100)
+        """Subscribe to the player's topics; returns {bag topic: subscriber}."""
+        return {'/tf': rospy.Subscriber(rospy.get_param('~tf_in', 'bag/tf'), TFMessage, self.on_tf, queue_size=500),
+                '/tf_static': rospy.Subscriber(rospy.get_param('~tf_static_in', 'bag/tf_static'), TFMessage,
+                                               self.on_static, queue_size=10),
+                '/scan': rospy.Subscriber(rospy.get_param('~scan_in', 'bag/scan'), LaserScan, self.on_scan,
+                                          queue_size=100)}
 
     def keep(self, t):
         frames = (t.header.frame_id.lstrip('/'), t.child_frame_id.lstrip('/'))
@@ -129,6 +142,7 @@ class Relay:
         for msg in out:
             self.scan_pub.publish(msg)
             self.last_scan = msg.header.stamp
+            self.scans += 1
 
 
 def node_alive(master, name):
@@ -148,16 +162,43 @@ def keep_clock(last_clock, stop):
         time.sleep(0.01)
 
 
+class Outcome:
+    """Ends the node with a status: logs the message, writes ~status_file, exits with the status."""
+
+    def __init__(self, status_file):
+        self.status_file = status_file
+        self.info = {'scans_in_bag': None, 'scans_integrated': 0, 'known_cells': None, 'map': None}
+
+    def finish(self, status, message):
+        (rospy.loginfo if status == 0 else rospy.logfatal)('bag_replay: %s', message)
+        if self.status_file:
+            with open(self.status_file, 'w') as f:
+                json.dump(dict(self.info, status=status, message=message), f, indent=1, sort_keys=True)
+        if status:
+            sys.exit(status)
+        rospy.signal_shutdown(message)
+
+
 def main():
     rospy.init_node('bag_replay')
     out_dir = rospy.get_param('~out_dir')
+    outcome = Outcome(rospy.get_param('~status_file', ''))
     map_name = rospy.get_param('~map_name', 'map')
     player = rospy.get_param('~player_node', '/replay_player')
     player_timeout = float(rospy.get_param('~player_timeout_s', 60.0))
     catch_up_timeout = float(rospy.get_param('~catch_up_timeout_s', 10.0))
     map_timeout = float(rospy.get_param('~map_timeout_s', 10.0))
-    relay = Relay(rospy.get_param('~map_frame', 'map'), rospy.get_param('~base_frame', 'base_link'),
-                  int(rospy.get_param('~max_held_scans', 200)))
+    min_fraction = float(rospy.get_param('~min_scan_fraction', 0.5))
+    frames = ReplayFrames(odom_frame=rospy.get_param('~odom_frame', 'odom'),
+                          base_frame=rospy.get_param('~base_frame', 'base_link'),
+                          map_frame=rospy.get_param('~map_frame', 'map'))
+    bag, summary = rospy.get_param('~bag', ''), None
+    if bag:
+        summary, problems = check_bag_file(bag, frames)
+        if problems:
+            outcome.finish(BAD_BAG, 'bag refused, nothing replayed: ' + '; '.join(problems))
+        outcome.info['scans_in_bag'] = summary.topics[frames.scan_topic][1]
+    relay = Relay(frames.map_frame, frames.base_frame, int(rospy.get_param('~max_held_scans', 200)))
     last = {'pose': None, 't': None}
     truth, slam = [], []
 
@@ -177,17 +218,26 @@ def main():
         if rospy.is_shutdown():
             return
         if time.time() > deadline:
-            rospy.logfatal('bag_replay: SLAM did not subscribe to scan and /tf within %.0f s', player_timeout)
-            sys.exit(1)
+            outcome.finish(FAILED, f'SLAM did not subscribe to scan and /tf within {player_timeout:.0f} s')
         time.sleep(0.1)
-    relay.subscribe()
-    while not node_alive(master, player):
+    subscribers = relay.subscribe()
+    # The player starts paused (rosbag play --pause: unlike --wait-for-subscribers it still answers SIGINT, so a
+    # refused bag ends the launch at once); it is started once the relay's subscribers are connected to it.
+    pause = player + '/pause_playback'
+    playing = [t for t in subscribers if summary is None and t != '/tf_static'
+               or summary is not None and summary.topics.get(t, ('', 0))[1]]
+    while not all(subscribers[t].get_num_connections() for t in playing) or not node_alive(master, player):
         if rospy.is_shutdown():
             return
         if time.time() > deadline:
-            rospy.logfatal('bag_replay: the player %s did not start within %.0f s', player, player_timeout)
-            sys.exit(1)
-        time.sleep(0.2)
+            outcome.finish(FAILED, f'the player {player} did not start within {player_timeout:.0f} s, or did not '
+                           f'publish {", ".join(playing)} (from {bag or "the bag"})')
+        time.sleep(0.1)
+    try:
+        rospy.wait_for_service(pause, timeout=max(1.0, deadline - time.time()))
+        rospy.ServiceProxy(pause, SetBool)(False)
+    except (rospy.ROSException, rospy.ServiceException) as err:
+        outcome.finish(FAILED, f'cannot start the paused player ({pause}): {err}')
     rospy.loginfo('bag_replay: %s is playing the bag', player)
     while node_alive(master, player) and not rospy.is_shutdown():
         time.sleep(0.2)
@@ -196,7 +246,7 @@ def main():
     with relay.lock:
         relay.flush_all = True
     relay.flush()
-    rospy.loginfo('bag_replay: the bag has been played (last scan at %.2f s)',
+    rospy.loginfo('bag_replay: the bag has been played (%d scans passed on, the last at %.2f s)', relay.scans,
                   relay.last_scan.to_sec() if relay.last_scan else float('nan'))
     deadline = time.time() + catch_up_timeout
     while time.time() < deadline and relay.last_scan is not None and (last['pose'] is None
@@ -206,9 +256,8 @@ def main():
         rospy.wait_for_service('dynamic_map', timeout=map_timeout)
         grid = rospy.ServiceProxy('dynamic_map', GetMap)().map
     except (rospy.ROSException, rospy.ServiceException) as err:
-        rospy.logfatal('bag_replay: no map from dynamic_map: %s', err)
         stop.set()
-        sys.exit(1)
+        outcome.finish(FAILED, f'no map from dynamic_map: {err}')
     stop.set()
     info = grid.info
     m = OccupancyMap(np.asarray(grid.data, dtype=np.int8).reshape(info.height, info.width), info.resolution,
@@ -224,4 +273,8 @@ def main():
             json.dump(errors, f, indent=1, sort_keys=True)
         rospy.loginfo('bag_replay: replayed SLAM vs ground truth %s (%s)', errors, path)
     print(f'bag_replay: wrote {yml} {pgm} {png}', flush=True)
-    rospy.signal_shutdown('map saved')
+    integrated = len({row[0] for row in slam})
+    known = int(np.count_nonzero(np.asarray(grid.data) >= 0))
+    in_bag = outcome.info['scans_in_bag'] if outcome.info['scans_in_bag'] is not None else relay.scans
+    outcome.info.update(scans_in_bag=in_bag, scans_integrated=integrated, known_cells=known, map=str(yml))
+    outcome.finish(*replay_verdict(in_bag, integrated, known, min_fraction))

@@ -5,23 +5,26 @@
 
 The pose is --x/--y/--yaw when all three are given (non-empty), else the first /sim/start_pose of the bag, else the
 defaults (the simulator's default start pose); stderr says which. launch/replay_slam.launch reads the output with
-<param type="yaml" command="...">. Exits 1 with a message when the bag cannot be read or a value is not a number.
+<param type="yaml" command="...">. Exits 1 with a message when the bag cannot be read (an unindexed one: it names
+rosbag reindex) or a value is not a number.
 """
 import argparse
 import math
 import sys
 
+from alandr.tools.replay_slam import open_bag
+
 
 def start_pose_from_bag(path, topic='/sim/start_pose'):
     """(x, y, yaw) of the first message on topic, or None when the bag has none; ValueError when unreadable."""
     import rosbag
-    try:
-        with rosbag.Bag(str(path)) as bag:
+    with open_bag(path) as bag:
+        try:
             for _, msg, _ in bag.read_messages(topics=[topic]):
                 p, q = msg.pose.position, msg.pose.orientation
                 return (p.x, p.y, math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
-    except (rosbag.ROSBagException, OSError) as err:
-        raise ValueError(f'{path}: cannot read bag: {err}') from err
+        except rosbag.ROSBagException as err:
+            raise ValueError(f'{path}: cannot read bag: {err}') from err
     return None
 
 
