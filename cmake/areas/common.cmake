@@ -20,3 +20,12 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(slam_metrics_test alandr_common GTest::gtest_main)
   endif()
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # ScanClock (include/alandr/common/scan_clock.h): stale scans vs the clock going back (slam_node, localizer_node).
+  catkin_add_gtest(common_scan_clock_test ${PROJECT_SOURCE_DIR}/test/cpp/common_scan_clock_test.cpp)
+  if(TARGET common_scan_clock_test)
+    target_include_directories(common_scan_clock_test PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(common_scan_clock_test GTest::gtest_main)
+  endif()
+endif()

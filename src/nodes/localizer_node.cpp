@@ -223,13 +223,27 @@ void LocalizerNode::scanReceived(const sensor_msgs::LaserScanConstPtr& msg)
     ROS_WARN_THROTTLE(5.0, "localizer: no map yet, scan ignored");
     return;
   }
-  if (!last_scan_stamp_.isZero() && msg->header.stamp + ros::Duration(1.0) < last_scan_stamp_)
+  const ros::Time now = ros::Time::now();
+  switch (scan_clock_.classify(msg->header.stamp, now))
   {
-    ROS_WARN("localizer: time went back by %.3f s (a looping bag?): clearing the tf buffer",
-             (last_scan_stamp_ - msg->header.stamp).toSec());
-    tf_buffer_.clear();
+    case ScanOrder::STALE:
+      if (stale_warn_.ready(ros::WallTime::now().toSec()))
+      {
+        ROS_WARN(
+            "localizer: scan on %s stamped %.3f s is not newer than the last one used (%.3f s) and the clock "
+            "did not go back: stale, dropped (%d similar warnings suppressed)",
+            scan_sub_->getTopic().c_str(), msg->header.stamp.toSec(), scan_clock_.lastStamp().toSec(),
+            stale_warn_.suppressedBefore());
+      }
+      return;
+    case ScanOrder::CLOCK_WENT_BACK:
+      ROS_WARN("localizer: the clock went back to %.3f s (a looping bag?): clearing the tf buffer", now.toSec());
+      tf_buffer_.clear();
+      break;
+    case ScanOrder::NEWER:
+      break;
   }
-  last_scan_stamp_ = msg->header.stamp;
+  scan_clock_.take(msg->header.stamp, now);
   LaserMount mount;
   if (!laserMount(stripSlash(msg->header.frame_id), mount))
   {

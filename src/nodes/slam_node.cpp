@@ -179,12 +179,13 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
   const ros::Time stamp = scan->header.stamp;
   const double wall = ros::WallTime::now().toSec();
   const ros::Time now = ros::Time::now();
-  if (!last_scan_stamp_.isZero() && stamp <= last_scan_stamp_ && now >= last_scan_clock_)
+  if (scan_clock_.classify(stamp, now) == ScanOrder::STALE)
   {
     if (scan_warn_.ready(wall))
     {
       ROS_WARN_STREAM("slam_node: scan at " << stamp << " is not newer than the last processed scan ("
-                                            << last_scan_stamp_ << ") and the clock did not go back: stale, dropped");
+                                            << scan_clock_.lastStamp()
+                                            << ") and the clock did not go back: stale, dropped");
     }
     return;
   }
@@ -236,8 +237,7 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
   {
     return;
   }
-  last_scan_stamp_ = stamp;
-  last_scan_clock_ = now;
+  scan_clock_.take(stamp, now);
   slam::ScanInput in;
   in.stamp = stamp.toSec();
   in.points_base = std::move(f.points_base);

@@ -13,6 +13,10 @@ Parameters (private, set with <param> in the .test file):
             false chains the trials along the loop, each starting where the last one ended
   kidnap:   after ~kidnap_after_s (10) s the robot is teleported (sim/set_robot_pose) to ~kidnap_x/_y/_yaw; the
             estimate must be back within ~converged_m within ~recover_s (60) s of driving
+  stale_scans: a second publisher on scan sends every ~stale_every (3)-th simulated scan again stamped ~stale_s (2)
+            s earlier, for ~duration_s (20) of driving: the localiser drops them (it logs the throttled "stale"
+            warning), never clears its tf buffer (no "clear" in its /rosout), and every /amcl_pose stays within
+            ~max_error_m (0.05); at least ~min_estimates (20) of them
 The test drives the robot with a waypoint follower on /ground_truth, so that the drive does not depend on the
 localiser under test; the localiser itself sees only /scan, tf and its map. Every wait has a wall-clock deadline.
 """
@@ -26,6 +30,8 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty
 
 from alandr.srv import SetRobotPose
@@ -247,6 +253,35 @@ class LocalizationTest(unittest.TestCase):
                 else:
                     recovered_at = None
         self.assertIsNotNone(recovered_at, f'not recovered within {recover_s} s of the kidnapping')
+
+    def check_stale_scans(self):
+        every, stale_s = int(rospy.get_param('~stale_every', 3)), float(rospy.get_param('~stale_s', 2.0))
+        logs, sent = [], [0]
+        rospy.Subscriber('/rosout', Log, lambda m: logs.append(m.msg) if m.name == '/localizer_node' else None,
+                         queue_size=100)
+        pub = rospy.Publisher('scan', LaserScan, queue_size=10)
+
+        def republish(msg):
+            if msg._connection_header.get('callerid') == rospy.get_name():
+                return
+            sent[0] += 1
+            if sent[0] % every == 0 and msg.header.stamp.to_sec() > stale_s:
+                msg.header.stamp -= rospy.Duration.from_sec(stale_s)
+                pub.publish(msg)
+
+        rospy.Subscriber('scan', LaserScan, republish, queue_size=10)
+        t0 = rospy.get_time()
+        self.drive_for(float(rospy.get_param('~duration_s', 20.0)), 120.0)
+        errors = [e for e in (error_of(m, self.truth) for m in self.estimates.since(t0)) if e is not None]
+        clears = [m for m in logs if 'clear' in m.lower()]
+        stale = [m for m in logs if 'stale' in m]
+        rospy.loginfo('stale scans: %d sent, %d estimates, %d tf clears, %d stale warnings: %s', sent[0] // every,
+                      len(errors), len(clears), len(stale), stale[:1])
+        self.assertEqual(clears, [], f'the localiser cleared its tf buffer {len(clears)} times')
+        self.assertTrue(stale, f'no stale-scan warning from the localiser in {logs}')
+        self.assertGreaterEqual(len(errors), int(rospy.get_param('~min_estimates', 20)), 'too few /amcl_pose')
+        worst = max(e[0] for e in errors)
+        self.assertLessEqual(worst, float(rospy.get_param('~max_error_m', 0.05)), f'max position error {worst:.3f} m')
 
 
 if __name__ == '__main__':

@@ -29,6 +29,8 @@
 //   resample_min_ess (0 = off; not in amcl: resample only below this fraction of effective particles).
 //   odom_model_type "diff" (only "diff" and "diff-corrected" are accepted; both use the book's model).
 // tf used: odom_frame_id -> base_frame_id at each scan's stamp, base_frame_id -> the scan's frame.
+// A scan not newer than the last one used is dropped (throttled warning), unless the clock itself went back
+// (ros::Time::now() earlier than at the last scan: a looping bag), which clears the tf buffer (common/scan_clock.h).
 #ifndef ALANDR_NODES_LOCALIZER_NODE_H
 #define ALANDR_NODES_LOCALIZER_NODE_H
 
@@ -48,6 +50,8 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "alandr/common/scan_clock.h"
+#include "alandr/common/throttle.h"
 #include "alandr/localization/localizer.h"
 
 namespace alandr
@@ -100,7 +104,8 @@ private:
   std::unique_ptr<localization::Localizer> localizer_;
   bool have_map_ = false;
   bool have_estimate_ = false;
-  ros::Time last_scan_stamp_;
+  ScanClock<ros::Time> scan_clock_;  // stale scans are dropped; only the clock going back clears the tf buffer
+  Throttle stale_warn_{5.0};
   std::map<std::string, LaserMount> mounts_;
 
   tf2_ros::Buffer tf_buffer_;

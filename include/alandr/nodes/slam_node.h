@@ -42,6 +42,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "alandr/ResetMapping.h"
+#include "alandr/common/scan_clock.h"
 #include "alandr/common/throttle.h"
 #include "alandr/slam/hector_slam.h"
 
@@ -132,8 +133,7 @@ private:
   /// Stamp of the last scan handed to the core and the clock then: a scan older than that one while the clock
   /// has not gone back is stale (released late by the tf filter) and dropped; when the clock itself goes back (a
   /// looping bag) the scan goes to the core, which resets.
-  ros::Time last_scan_stamp_;
-  ros::Time last_scan_clock_;
+  ScanClock<ros::Time> scan_clock_;  // stale scans dropped; a clock going back lets the core reset (scan_clock.h)
 };
 }  // namespace nodes
 }  // namespace alandr
