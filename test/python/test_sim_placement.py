@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from alandr.robot import load_robot
-from alandr.sim.placement import PlacementParams, place, polygon_distance, rectangle
+from alandr.sim.placement import (PlacementParams, block_clearance, place, polygon_distance, rectangle,
+                                  robot_clearance, robot_pose_problem)
 from alandr.sim.world import load_world
 
 TOP = pathlib.Path(__file__).resolve().parents[2]
@@ -86,3 +87,85 @@ def test_impossible_region_raises_naming_the_key():
                                                                          y=(-2.0, -2.0)))   # on the table
     with pytest.raises(ValueError, match='robot_start'):
         place(crowded, np.random.default_rng(0), FOOTPRINT, PlacementParams(max_attempts=50))
+
+
+# ---------------------------------------------------------------------------------- regions without a free pose
+def _edited(**regions):
+    import dataclasses
+    return dataclasses.replace(WORLD, **{k: dataclasses.replace(getattr(WORLD, k), **v) for k, v in regions.items()})
+
+
+BLOCKED_REGIONS = [
+    # (description, world edit, key)
+    ('robot start on the table', dict(robot_start=dict(x=(2.6, 3.0), y=(-2.1, -1.9))), 'robot_start'),
+    ('robot start inside the sofa', dict(robot_start=dict(x=(-1.4, -1.2), y=(-2.4, -1.2))), 'robot_start'),
+    ('robot start 0.2 m from the west wall', dict(robot_start=dict(x=(-3.9, -3.8), y=(-2.9, 2.9))), 'robot_start'),
+    ('block inside the cabinet', dict(block_region=dict(x=(1.8, 2.0), y=(-1.4, -0.6))), 'block_region'),
+    ('block on the pillar', dict(block_region=dict(x=(0.6, 0.6), y=(-2.2, -2.2))), 'block_region'),
+]
+
+
+@pytest.mark.parametrize('description,edit,key', BLOCKED_REGIONS, ids=[b[0] for b in BLOCKED_REGIONS])
+def test_region_without_a_free_pose_is_refused_at_once(description, edit, key):
+    """No rejection draw at all: the free floor eroded by the footprint misses the region (was 2000 draws, 11-25 s)."""
+    import time
+    world = _edited(**edit)
+    rng = np.random.default_rng(0)
+    state = rng.bit_generator.state
+    t = time.process_time()
+    with pytest.raises(ValueError, match=rf'{key}: no (robot|block) pose with 0.05 m clearance') as err:
+        place(world, rng, FOOTPRINT)
+    assert time.process_time() - t < 1.0, 'refused by the raster check, not after the draws'
+    if key == 'block_region':
+        assert 'block_region' in str(err.value)
+    else:
+        assert rng.bit_generator.state == state, 'no pose was drawn'
+
+
+NARROW_BUT_FREE = [
+    # a robot_start line 0.25 m from the west wall: only yaws within 0.04 rad of +-90 deg fit (0.38 m wide footprint,
+    # 0.05 m margin), 2.7 % of the draws
+    ('robot start next to the west wall', dict(robot_start=dict(x=(-3.75, -3.75), y=(-0.5, 0.5)))),
+    # a block region 0.055 m from the west wall at yaw 0 (0.05 m block, 0.05 m margin)
+    ('block next to the west wall', dict(block_region=dict(x=(-3.92, -3.92), y=(-1.0, 1.0), yaw=(0.0, 0.0)))),
+]
+
+
+@pytest.mark.parametrize('description,edit', NARROW_BUT_FREE, ids=[n[0] for n in NARROW_BUT_FREE])
+def test_narrow_regions_that_have_a_free_pose_are_not_refused(description, edit):
+    world = _edited(**edit)
+    robot, block = place(world, np.random.default_rng(3), FOOTPRINT)
+    assert robot_clearance(world, robot, FOOTPRINT) >= MARGIN
+    assert block_clearance(world, block, robot, FOOTPRINT) >= MARGIN
+
+
+# ------------------------------------------------------------------------------------------- given robot poses
+BAD_POSES = [
+    # (description, pose, text that must appear in the message)
+    ('inside the sofa', (-1.3, -1.85, 0.0), 'sofa'),
+    ('overlapping the west wall', (-3.9, 0.0, 0.0), 'wall_west'),
+    ('overlapping the plant by 1 cm', (-1.5 - 0.2 - 0.21, 0.5, 0.0), 'plant'),
+    ('outside the room', (6.0, 0.0, 0.0), 'outside the room'),
+    ('far outside the room', (-40.0, 25.0, 1.0), 'outside the room'),
+    ('not finite', (float('nan'), 0.0, 0.0), 'not finite'),
+]
+
+
+@pytest.mark.parametrize('description,pose,text', BAD_POSES, ids=[b[0] for b in BAD_POSES])
+def test_bad_robot_pose_is_named(description, pose, text):
+    problem = robot_pose_problem(WORLD, pose, FOOTPRINT)
+    assert problem is not None and text in problem, problem
+    assert 'pose (' in problem
+
+
+def test_free_robot_poses_have_no_problem():
+    assert robot_pose_problem(WORLD, (-2.7, -2.0, 0.5), FOOTPRINT) is None
+    for seed in range(20):
+        robot, _ = place(WORLD, np.random.default_rng(seed), FOOTPRINT)
+        assert robot_pose_problem(WORLD, robot, FOOTPRINT) is None
+
+
+def test_unnamed_obstacles_are_named_by_their_index():
+    import dataclasses
+    unnamed = dataclasses.replace(WORLD, obstacles=[dataclasses.replace(o, name='') for o in WORLD.obstacles])
+    assert 'obstacles[0]' in robot_pose_problem(unnamed, (-1.3, -1.85, 0.0), FOOTPRINT)

@@ -60,6 +60,33 @@ def test_given_start_pose_is_used():
     assert sim.start_clearance() > 0.05
 
 
+BAD_STARTS = [
+    # (description, start pose, text that must appear in the message) -- each was accepted before issue 16
+    ('inside the sofa', (-1.3, -1.85, 0.0), 'sofa'),                    # 1602 contacts, LCP errors, seen-through
+    ('overlapping the west wall', (-3.9, 0.0, 0.0), 'wall_west'),       # thrown 2.3 m and turned -90 deg in 2 s
+    ('outside the room', (10.0, 0.0, 0.0), 'outside the room'),         # drove in empty space, every beam +inf
+]
+
+
+@pytest.mark.parametrize('description,pose,text', BAD_STARTS, ids=[b[0] for b in BAD_STARTS])
+def test_given_start_pose_overlapping_or_outside_is_refused(description, pose, text):
+    with pytest.raises(ValueError) as err:
+        Simulator(WORLD, ROBOT, SimParams(start_x=pose[0], start_y=pose[1], start_yaw=pose[2]))
+    message = str(err.value)
+    assert text in message and '~start_x' in message, message
+    assert f'({pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f})' in message, message
+
+
+@pytest.mark.parametrize('description,pose,text', BAD_STARTS, ids=[b[0] for b in BAD_STARTS])
+def test_teleport_or_reset_to_a_bad_pose_is_refused_and_changes_nothing(description, pose, text):
+    sim = Simulator(WORLD, ROBOT, SimParams(seed=2))
+    before, start = sim.ground_truth()[0], sim.start_pose
+    for call in (lambda: sim.set_robot_pose(*pose), lambda: sim.reset(3, pose)):
+        with pytest.raises(ValueError, match=text):
+            call()
+        assert sim.ground_truth()[0] == pytest.approx(before, abs=1e-12) and sim.start_pose == start
+
+
 def test_schedules_fall_on_whole_steps():
     sim = Simulator(WORLD, ROBOT, SimParams(clock_rate=25.0))
     scans = odoms = clocks = 0

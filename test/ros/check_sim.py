@@ -189,6 +189,17 @@ class SimCheck(unittest.TestCase):
         p = self.truth.msg.pose.pose.position
         self.assertAlmostEqual(p.x, -2.0, delta=0.01)
         self.assertAlmostEqual(p.y, 1.5, delta=0.01)
+        # a teleport into the sofa, the west wall or out of the room is refused with what is wrong; the node runs on
+        for (x, y, yaw), text in (((-1.3, -1.85, 0.0), 'into sofa'), ((-3.9, 0.0, 0.0), 'into wall_west'),
+                                  ((10.0, 0.0, 0.0), 'outside the room')):
+            reply = teleport(x=x, y=y, yaw=yaw)
+            self.assertFalse(reply.success, (x, y, yaw))
+            self.assertIn(text, reply.message)
+            self.assertIn(f'({x:.3f}, {y:.3f}, {yaw:.3f})', reply.message)
+        self.settle(0.2)
+        p = self.truth.msg.pose.pose.position
+        self.assertAlmostEqual(p.x, -2.0, delta=0.01)
+        self.assertAlmostEqual(p.y, 1.5, delta=0.01)
 
 
 if __name__ == '__main__':

@@ -33,7 +33,7 @@ from alandr.sim.camera import CameraParams, CameraRenderer, block_faces, box_top
 from alandr.sim.lidar import LidarParams, RayCaster, add_range_noise
 from alandr.sim.odometry import DiffDriveOdometry
 from alandr.sim.physics import Physics, PhysicsParams
-from alandr.sim.placement import PlacementParams, place, robot_clearance
+from alandr.sim.placement import PlacementParams, place, robot_clearance, robot_pose_problem
 from alandr.sim.suction import SuctionCup, SuctionParams
 from alandr.sim.world import PACKAGE, Box
 WHEEL_JOINTS = ('left_wheel_joint', 'right_wheel_joint')
@@ -153,7 +153,11 @@ class Simulator:
             return None
         if p.start_x is None or p.start_y is None:
             raise ValueError('parameters ~start_x and ~start_y must be given together')
-        return (float(p.start_x), float(p.start_y), float(p.start_yaw or 0.0))
+        pose = (float(p.start_x), float(p.start_y), float(p.start_yaw or 0.0))
+        problem = robot_pose_problem(self.world, pose, self.robot.footprint)
+        if problem:
+            raise ValueError(f'parameters ~start_x, ~start_y, ~start_yaw: start {problem}')
+        return pose
 
     # -------------------------------------------------------------------------------------------------- control
     @property
@@ -168,8 +172,10 @@ class Simulator:
     def reset(self, seed, robot_pose=None):
         """Re-seed, place the robot (at robot_pose, else drawn) and the block, zero odometry, command and collisions.
 
-        Returns (robot_pose, block_pose) as (x, y, yaw) tuples in world.
+        Returns (robot_pose, block_pose) as (x, y, yaw) tuples in world. A robot_pose outside the room or overlapping
+        an obstacle raises ValueError (robot_pose_problem's message) and changes nothing.
         """
+        self._check_pose(robot_pose)
         self._rng = np.random.default_rng(int(seed))
         self.odometry.rng = self._rng
         robot_pose, block_pose = place(self.world, self._rng, self.robot.footprint, self.params.placement, robot_pose)
@@ -190,14 +196,18 @@ class Simulator:
     def set_robot_pose(self, x, y, yaw):
         """Teleport the robot (kidnapping); odometry keeps integrating as if nothing happened.
 
-        Raises ValueError (and leaves the robot where it was) when the footprint would overlap an obstacle.
+        Raises ValueError (and leaves the robot where it was) when the pose is outside the room or the footprint would
+        overlap or touch an obstacle (robot_pose_problem's message).
         """
-        clearance = robot_clearance(self.world, (x, y, yaw), self.robot.footprint)
-        if clearance <= 0.0:
-            raise ValueError(f'pose ({x:.3f}, {y:.3f}, {yaw:.3f}) puts the robot footprint into an obstacle')
+        self._check_pose((x, y, yaw))
         self.physics.set_robot_pose(x, y, yaw)
         self.physics.set_wheel_speeds(0.0, 0.0)
         self._cmd, self._cmd_time = (0.0, 0.0), -math.inf
+
+    def _check_pose(self, pose):
+        problem = None if pose is None else robot_pose_problem(self.world, pose, self.robot.footprint)
+        if problem:
+            raise ValueError(problem)
 
     def command(self, v, omega):
         """Set the body velocity command (m/s, rad/s) at the current sim time. Non-finite input: ignored, False."""
