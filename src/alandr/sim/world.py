@@ -256,6 +256,7 @@ def parse_world(data, path='<world>'):
     return World(name, bounds, wall, obstacles, table, block, robot_start, block_region, dropoff, str(path))
 
 
+_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)   # libyaml: a 2000-obstacle world in 0.2 s, not 3 s
 PACKAGE = pathlib.Path(__file__).resolve().parents[3]
 
 
@@ -272,7 +273,7 @@ def load_world(path):
     """Read and validate a world file; raises ValueError naming the file and the key that is missing or wrong."""
     path = resolve_world_path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.load(path.read_text(), Loader=_LOADER)
     except (OSError, yaml.YAMLError) as err:
         raise ValueError(f'{path}: cannot read world file: {err}') from err
     return parse_world(data, path)

@@ -6,7 +6,8 @@ odometry, ground truth and joint states are computed at the odometry rate (what 
 
 Prints a progress line per 10 s of sim time and, on its last line, one JSON object:
 {"rtf": ..., "sim_seconds": ..., "wall_seconds": ..., "cpu_seconds": ..., "rtf_cpu": ..., "steps": ..., "scans": ...,
-"scan_ms": ..., ...}; rtf_cpu = sim seconds per CPU second of this process (less sensitive to other load).
+"scan_ms": ..., "scan_cpu_ms": ..., ...}; rtf_cpu = sim seconds per CPU second of this process and scan_cpu_ms the
+CPU time per scan (both less sensitive to other load than rtf and scan_ms, which are wall clock).
 Any world file path works (not only those in worlds/).
 """
 import argparse
@@ -25,7 +26,7 @@ def run(world_path, sim_seconds, seed=0, v=0.2, omega=0.8, params=None):
     sim = Simulator(load_world(world_path), load_robot(), params)
     steps = int(round(sim_seconds / sim.dt))
     scans = 0
-    scan_wall = 0.0
+    scan_wall = scan_cpu = 0.0
     start, cpu_start = time.perf_counter(), time.process_time()
     for k in range(steps):
         sim.command(v, omega)
@@ -34,9 +35,10 @@ def run(world_path, sim_seconds, seed=0, v=0.2, omega=0.8, params=None):
             sim.ground_truth()
             sim.joint_state()
         if sim.scan_due():
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             sim.scan()
             scan_wall += time.perf_counter() - t
+            scan_cpu += time.process_time() - c
             scans += 1
         if (k + 1) % int(round(10.0 / sim.dt)) == 0:
             elapsed = time.perf_counter() - start
@@ -46,8 +48,9 @@ def run(world_path, sim_seconds, seed=0, v=0.2, omega=0.8, params=None):
     return {'rtf': round(sim.time / wall, 2), 'sim_seconds': round(sim.time, 6), 'wall_seconds': round(wall, 4),
             'cpu_seconds': round(cpu, 4), 'rtf_cpu': round(sim.time / max(cpu, 1e-9), 2),
             'steps': steps, 'physics_step': sim.dt, 'scans': scans, 'lidar_rate_hz': params.lidar.rate_hz,
-            'scan_ms': round(1000.0 * scan_wall / max(scans, 1), 4), 'collision_contacts': sim.physics.collision_count,
-            'world': str(world_path)}
+            'scan_ms': round(1000.0 * scan_wall / max(scans, 1), 4),
+            'scan_cpu_ms': round(1000.0 * scan_cpu / max(scans, 1), 4),
+            'collision_contacts': sim.physics.collision_count, 'world': str(world_path)}
 
 
 def main(argv=None):
