@@ -1,13 +1,15 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Ray caster against analytic distances (noise off), REP-117 values, the scan plane cut, and the noise model."""
 import math
+import pathlib
 
 import numpy as np
 import pytest
 
-from alandr.sim.lidar import LidarParams, RayCaster, add_range_noise
+from alandr.sim.lidar import LidarParams, RayCaster, UniformGrid, add_range_noise
 from alandr.sim.world import Box, Cylinder
 
+TOP = pathlib.Path(__file__).resolve().parents[2]
 TOL = 1e-6
 P = LidarParams(noise_std=0.0)
 ANGLES = P.angles()
@@ -128,3 +130,67 @@ def test_noise_is_gaussian_seeded_and_keeps_infinities():
     err = a[20:] - 2.0
     assert abs(err.mean()) < 0.0005 and err.std() == pytest.approx(0.01, rel=0.05)
     assert np.array_equal(add_range_noise(exact, np.random.default_rng(5), 0.0, 0.05, 5.0), exact)
+
+
+# ------------------------------------------------------------------------------------------------ broad phase
+def _random_poses(world, count, seed):
+    x0, y0, x1, y1 = world.bounds
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(x0 - 1.0, x1 + 1.0, count), rng.uniform(y0 - 1.0, y1 + 1.0, count),
+                            rng.uniform(-math.pi, math.pi, count)])
+
+
+def _assert_broad_phase_equals_brute_force(world, poses):
+    fast = RayCaster.for_world(world, 0.19, P, broad_phase=True)
+    brute = RayCaster.for_world(world, 0.19, P, broad_phase=False)
+    returns = 0
+    for x, y, yaw in poses:
+        block = [Box(x + 0.6 * math.cos(yaw), y + 0.6 * math.sin(yaw), yaw, (0.05, 0.05, 0.25), name='block')]
+        a, b = fast.cast(x, y, yaw, block), brute.cast(x, y, yaw, block)
+        assert np.array_equal(a, b), (x, y, yaw, np.flatnonzero(a != b))    # to the bit, +-inf included
+        returns += int(np.isfinite(a).sum())
+    assert returns > 0.2 * len(poses) * P.num_ranges    # the poses see things
+
+
+def test_broad_phase_gives_the_brute_force_ranges_to_the_bit_on_scene1():
+    from alandr.sim.world import load_world
+    world = load_world(TOP / 'worlds' / 'scene1.yaml')
+    _assert_broad_phase_equals_brute_force(world, _random_poses(world, 300, 1))
+
+
+def test_broad_phase_gives_the_brute_force_ranges_to_the_bit_on_a_generated_world(tmp_path):
+    from alandr.sim.world import load_world
+    from alandr.tools import make_world
+    path = tmp_path / 'big.yaml'
+    make_world.main(['--size', '100', '--obstacles', '2000', '--seed', '1', '--out', str(path)])
+    world = load_world(path)
+    poses = _random_poses(world, 200, 2)
+    # and poses near obstacles, walls and corners, where most beams return
+    near = np.array([(o.x + 0.6, o.y, 2.0) for o in world.obstacles[:100]] + [(-49.8, -49.8, 0.8), (49.7, 0.0, 3.0)])
+    _assert_broad_phase_equals_brute_force(world, np.vstack([poses, near]))
+
+
+def test_broad_phase_is_chosen_for_large_worlds_only():
+    from alandr.sim.world import load_world
+    assert not RayCaster.for_world(load_world(TOP / 'worlds' / 'scene1.yaml'), 0.19).broad_phase
+    many = [Cylinder(x, y, 0.1, 1.0) for x in range(0, 40, 2) for y in range(0, 20, 2)]
+    assert RayCaster([], many, 0.19).broad_phase
+    assert not RayCaster([], many[:50], 0.19).broad_phase    # few: brute force is cheaper
+
+
+def test_uniform_grid_returns_every_item_that_meets_the_query_and_none_far_from_it():
+    rng = np.random.default_rng(4)
+    lo = rng.uniform(-50.0, 50.0, (3000, 2))
+    hi = lo + rng.uniform(0.0, 3.0, (3000, 2))
+    grid = UniformGrid(lo, hi, 1.0)
+    for _ in range(200):
+        qx, qy = rng.uniform(-55.0, 55.0, 2)
+        half = rng.uniform(0.0, 6.0)
+        found = grid.query(qx - half, qy - half, qx + half, qy + half)
+        meets = np.flatnonzero((lo[:, 0] <= qx + half) & (hi[:, 0] >= qx - half) & (lo[:, 1] <= qy + half)
+                               & (hi[:, 1] >= qy - half))
+        assert set(meets) <= set(found.tolist())
+        assert np.array_equal(found, np.unique(found))
+        # nothing whose box is more than one cell (1 m) from the query square
+        gap = np.maximum(np.maximum(lo - [qx + half, qy + half], [qx - half, qy - half] - hi), 0.0).max(axis=1)
+        assert np.all(gap[found] <= 1.0 + 1e-9)

@@ -8,6 +8,13 @@ over all segments (solve o + s d = p + t e with 0 <= t <= 1, 2-D cross products)
 |o + s d - c|^2 = r^2). Beam i points at angle_min + i * angle_increment in the laser frame (the report's numbers,
 683 beams: the last beam is at 1.39354 rad, a hair short of angle_max, as in V-REP).
 
+Broad phase: the static segments and circles are binned once in a uniform grid (``UniformGrid``, 1 m cells) by
+their bounding boxes; a scan tests only those in the cells that meet the square of side 2 (range_max + 0.01 m) about
+the laser. Anything outside that square lies more than range_max from the laser and could only have given +inf, so
+the ranges are those of testing every segment and circle, to the bit: a scan's cost grows with the geometry within
+range, not with the size of the world. A world with at most BROAD_PHASE_MIN static segments and circles (scene1:
+43), or no wider and no deeper than that square, skips the broad phase, which would cost more than it saves there.
+
 Range values follow REP-117: +inf = no return within range_max, -inf = a return closer than range_min.
 The robot itself is never in the geometry, so it never shadows its own lidar.
 
@@ -57,6 +64,40 @@ def crosses(bottom, top, height):
     return bottom <= height <= top
 
 
+class UniformGrid:
+    """Axis-aligned boxes (items 0..M-1, corners lo (M, 2), hi (M, 2)) binned in square cells of ``cell`` m.
+
+    query() returns the sorted indices, without repeats, of the items whose box meets a cell that meets the query
+    rectangle: every item whose box meets the rectangle, and some near it. Cost: the cells and items it returns.
+    """
+
+    def __init__(self, lo, hi, cell):
+        lo, hi = np.asarray(lo, float).reshape(-1, 2), np.asarray(hi, float).reshape(-1, 2)
+        self.cell = float(cell)
+        self.origin = lo.min(axis=0) if len(lo) else np.zeros(2)
+        i0 = np.floor((lo - self.origin) / self.cell).astype(int)
+        i1 = np.floor((hi - self.origin) / self.cell).astype(int)
+        self.nx, self.ny = (i1.max(axis=0) + 1) if len(lo) else (0, 0)
+        cells = [(np.arange(a[1], b[1] + 1)[:, None] * self.nx + np.arange(a[0], b[0] + 1)).ravel()
+                 for a, b in zip(i0, i1)]
+        items = np.repeat(np.arange(len(lo)), [len(c) for c in cells])
+        cells = np.concatenate(cells) if cells else np.zeros(0, int)
+        order = np.argsort(cells, kind='stable')
+        self._items = items[order]
+        self._offsets = np.searchsorted(cells[order], np.arange(self.nx * self.ny + 1))
+
+    def query(self, x0, y0, x1, y1):
+        """Indices (sorted, unique) of the items binned in the cells that meet [x0, x1] x [y0, y1]."""
+        ix0, iy0 = np.maximum(np.floor((np.array([x0, y0]) - self.origin) / self.cell).astype(int), 0)
+        ix1, iy1 = np.minimum(np.floor((np.array([x1, y1]) - self.origin) / self.cell).astype(int),
+                              (self.nx - 1, self.ny - 1))
+        if ix0 > ix1 or iy0 > iy1:
+            return np.zeros(0, int)
+        rows = np.arange(iy0, iy1 + 1) * self.nx
+        found = [self._items[a:b] for a, b in zip(self._offsets[rows + ix0], self._offsets[rows + ix1 + 1])]
+        return np.unique(np.concatenate(found))
+
+
 def cast_rays(origin, directions, starts, edges, centres, radii):
     """Distance along each unit direction from origin to the first segment or circle hit (inf when none).
 
@@ -93,7 +134,13 @@ class RayCaster:
     boxes: objects with .z, .top, .corners() (alandr.sim.world.Box); cylinders: objects with x, y, radius, z, top.
     """
 
-    def __init__(self, boxes, cylinders, scan_height, params=None):
+    CELL = 1.0      # m, broad-phase grid cell
+    SLACK = 0.01    # m added to range_max for the broad phase (far above the rounding of any range)
+    BROAD_PHASE_MIN = 100   # static segments + circles up to which brute force is cheaper (see the module doc)
+
+    def __init__(self, boxes, cylinders, scan_height, params=None, broad_phase=None):
+        """broad_phase: True / False forces the grid on / off; None (default) uses it when the static geometry is
+        wider or deeper than the broad phase's query square and has more than BROAD_PHASE_MIN segments and circles."""
         self.params = params or LidarParams()
         self.scan_height = float(scan_height)
         self._angles = self.params.angles()
@@ -102,40 +149,61 @@ class RayCaster:
         cut = [c for c in cylinders if crosses(c.z, c.top, self.scan_height)]
         self._centres = np.array([(c.x, c.y) for c in cut], float).reshape(-1, 2)
         self._radii = np.array([c.radius for c in cut], float)
+        ends = self._starts + self._edges
+        self._segment_grid = UniformGrid(np.minimum(self._starts, ends), np.maximum(self._starts, ends), self.CELL)
+        r = self._radii[:, None]
+        self._circle_grid = UniformGrid(self._centres - r, self._centres + r, self.CELL)
+        if broad_phase is None:
+            lo = np.vstack([self._starts, ends, self._centres - r]).min(axis=0, initial=np.inf)
+            hi = np.vstack([self._starts, ends, self._centres + r]).max(axis=0, initial=-np.inf)
+            broad_phase = bool(np.any(hi - lo > 2.0 * (self.params.range_max + self.SLACK))
+                               and len(self._starts) + len(self._radii) > self.BROAD_PHASE_MIN)
+        self.broad_phase = broad_phase
 
     @classmethod
-    def for_world(cls, world, scan_height, params=None):
-        return cls(world.static_boxes(), world.static_cylinders(), scan_height, params)
+    def for_world(cls, world, scan_height, params=None, broad_phase=None):
+        return cls(world.static_boxes(), world.static_cylinders(), scan_height, params, broad_phase)
 
     @property
     def num_static_segments(self):
         return self._starts.shape[0]
 
-    def _front_faces(self, x, y):
-        """Mask of static segments that can be a first hit from (x, y): they face the origin and are in range.
+    def _front_faces(self, x, y, index):
+        """Mask of the static segments ``index`` that can be a first hit from (x, y): facing the origin, in range.
 
         Box corners run counter-clockwise, so (e_y, -e_x) is an edge's outward normal; a face whose outward side does
         not contain the origin is hidden behind the face opposite it (the origin is outside every box). Segments whose
         nearest point is beyond range_max cannot return either.
         """
-        wx, wy = x - self._starts[:, 0], y - self._starts[:, 1]
-        facing = wx * self._edges[:, 1] - wy * self._edges[:, 0] > 0.0
-        t = np.clip((wx * self._edges[:, 0] + wy * self._edges[:, 1]) * self._inv_len2, 0.0, 1.0)
-        gx, gy = wx - t * self._edges[:, 0], wy - t * self._edges[:, 1]
+        starts, edges = self._starts[index], self._edges[index]
+        wx, wy = x - starts[:, 0], y - starts[:, 1]
+        facing = wx * edges[:, 1] - wy * edges[:, 0] > 0.0
+        t = np.clip((wx * edges[:, 0] + wy * edges[:, 1]) * self._inv_len2[index], 0.0, 1.0)
+        gx, gy = wx - t * edges[:, 0], wy - t * edges[:, 1]
         near = gx * gx + gy * gy <= self.params.range_max ** 2
         return facing & near
 
     def cast(self, x, y, yaw, dynamic_boxes=()):
-        """Exact ranges (N,) from a laser at (x, y) with heading yaw (world frame), REP-117 +-inf; no noise."""
-        keep = self._front_faces(x, y)
-        starts, edges = self._starts[keep], self._edges[keep]
+        """Exact ranges (N,) from a laser at (x, y) with heading yaw (world frame), REP-117 +-inf; no noise.
+
+        broad_phase False tests every static segment and circle (the reference the broad phase must equal).
+        """
+        if self.broad_phase:
+            reach = self.params.range_max + self.SLACK
+            segments = self._segment_grid.query(x - reach, y - reach, x + reach, y + reach)
+            circles = self._circle_grid.query(x - reach, y - reach, x + reach, y + reach)
+        else:
+            segments = circles = slice(None)
+        keep = self._front_faces(x, y, segments)
+        starts, edges = self._starts[segments][keep], self._edges[segments][keep]
         dynamic = [b for b in dynamic_boxes if crosses(b.z, b.top, self.scan_height)]
         if dynamic:
             ds, de = box_segments(dynamic)
             starts, edges = np.vstack([starts, ds]), np.vstack([edges, de])
         a = yaw + self._angles
         directions = np.stack([np.cos(a), np.sin(a)], axis=1)
-        ranges = cast_rays(np.array([x, y], float), directions, starts, edges, self._centres, self._radii)
+        ranges = cast_rays(np.array([x, y], float), directions, starts, edges, self._centres[circles],
+                           self._radii[circles])
         ranges[ranges > self.params.range_max] = np.inf
         ranges[ranges < self.params.range_min] = -np.inf
         return ranges

@@ -6,7 +6,7 @@ driven by velocity motors (ParamVel) with a torque limit (ParamFMax); a caster b
 near-zero friction (it also bumps into low things, such as the block, that pass under the 0.07 m chassis).
 Each wheel has two geoms: a sphere of the wheel radius that touches only the floor (a stable rolling contact; its
 radius is the rolling radius) and a cylinder of the wheel's width that touches walls, obstacles and the block.
-Walls, obstacles and the table are static geoms (no body); the block is a dynamic box.
+Walls, obstacles and the table are static geoms (no body) in a quadtree space; the block is a dynamic box.
 
 Which geoms may touch is decided by ODE category/collide bits, so the Python collision callback only runs for real
 pairs. Contacts between the robot (chassis, wheel cylinders, caster) and anything but the floor are counted:
@@ -125,7 +125,7 @@ class Physics:
         if p.iterations > 0:
             self._world.setQuickStepNumIterations(p.iterations)
         self._world.setContactSurfaceLayer(0.001)
-        self._space = ode.HashSpace()    # static geometry only; moving geoms are tested against it with collide2
+        self._space = self._static_space(world)
         self._contacts = ode.JointGroup()
         self._info = {}   # geom -> (category, name, friction)
         self._contact_mode = ode.ContactSoftERP | ode.ContactSoftCFM | ode.ContactApprox1
@@ -149,6 +149,18 @@ class Physics:
         self._collisions_this_step = 0
 
     # ----------------------------------------------------------------------------------------------- construction
+    QUAD_LEAF = 1.0   # m, about the side of the quadtree's smallest blocks
+
+    @classmethod
+    def _static_space(cls, world):
+        """The space of the static geometry, which the moving geoms are tested against with collide2: a quadtree over
+        the room, whose collide2 descends only into the blocks the geom's box meets (a hash space's collide2 tests
+        every geom in the space, so a step's cost would grow with the number of obstacles in the world)."""
+        x0, y0, x1, y1 = world.bounds
+        half = ((x1 - x0) / 2.0 + world.wall.thickness, (y1 - y0) / 2.0 + world.wall.thickness)
+        depth = max(1, min(8, math.ceil(math.log2(2.0 * max(half) / cls.QUAD_LEAF))))
+        return ode.QuadTreeSpace(((x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.0), (half[0], half[1], 10.0), depth)
+
     def _geom(self, geom, category, name):
         """Register a geom: its category bits, what it may touch, and its friction (a pair uses the smaller)."""
         p = self.params
