@@ -10,7 +10,7 @@ from alandr.arm.reach import GraspPlanner
 from alandr.arm.ur3 import load_ur3
 from alandr.robot import load_robot
 from alandr.sim.world import load_world
-from alandr.task import approach, evaluation, priors, search
+from alandr.task import approach, delivery, evaluation, map_view, priors, search
 from alandr.task.approach import choose_on_map, keep_out_violated, rectangles_overlap
 from alandr.task.priors import burn_priors
 from alandr.tools.map_from_world import rasterize
@@ -27,7 +27,7 @@ def planner():
     return GraspPlanner(load_ur3(), load_robot())
 
 
-@pytest.mark.parametrize('module', [approach, evaluation, priors, search])
+@pytest.mark.parametrize('module', [approach, delivery, evaluation, map_view, priors, search])
 def test_docstring_examples(module):
     failures, tried = doctest.testmod(module)
     assert tried > 0 and failures == 0

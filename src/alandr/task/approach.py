@@ -173,11 +173,10 @@ def choose_on_map(planner, grid, resolution, origin, T_map_world, target_xy, pur
     from alandr.planning import astar
     from alandr.planning.costmap import Costmap, CostmapParams
     from alandr.planning.docking import DockingParams, footprint_collides, plan_docking, robot_rectangles
+    from alandr.task.map_view import to_map as pose_to_map
 
     def to_map(pose):
-        tx, ty, tyaw = T_map_world
-        c, s = math.cos(tyaw), math.sin(tyaw)
-        return tx + c * pose[0] - s * pose[1], ty + s * pose[0] + c * pose[1], tyaw + pose[2]
+        return tuple(float(v) for v in pose_to_map(T_map_world, *pose))
 
     rects = robot_rectangles(robot if robot is not None else planner.robot)
     docking_map = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=True))
@@ -237,3 +236,16 @@ def place_target(dropoff_xy, table, shift_m, inset_m):
     move = max(0.0, min(shift_m, gap - inset_m))
     lx, ly = lx + ex * move, ly + ey * move
     return (round(table.x + c * lx - s * ly, 9), round(table.y + s * lx + c * ly, 9))
+
+
+def place_points(dropoff_xy, target_xy, steps):
+    """Where Release tries to put the block: the drop-off point, then `steps` equal steps on the way to target_xy
+    (the shifted place point); just target_xy when steps is 0.
+
+    >>> [tuple(round(v, 3) for v in p) for p in place_points((2.8, -1.85), (2.8, -1.77), 2)]
+    [(2.8, -1.85), (2.8, -1.81), (2.8, -1.77)]
+    """
+    n = max(0, int(steps))
+    if not n:
+        return [tuple(target_xy)]
+    return [tuple(d + k / n * (t - d) for d, t in zip(dropoff_xy, target_xy)) for k in range(n + 1)]

@@ -254,6 +254,22 @@ def _require(result, default_reason):
     return result
 
 
+def format_result(result):
+    """The deliver command's report of a result (success, reason, elapsed, state_names, state_durations: a
+    DeliverResult or alike): the outcome, then the states that took time.
+
+    >>> from types import SimpleNamespace as R
+    >>> print(format_result(R(success=False, reason='Grasp: arm: gone', elapsed=61.25, state_names=['Initialise',
+    ...                       'Grasp', 'Release'], state_durations=[4.0, 57.25, 0.0])))
+    deliver: failed: Grasp: arm: gone in 61.2 s
+      Initialise             4.0 s
+      Grasp                 57.2 s
+    """
+    lines = [f'deliver: {"success" if result.success else "failed: " + result.reason} in {result.elapsed:.1f} s']
+    lines += [f'  {n:18s} {d:7.1f} s' for n, d in zip(result.state_names, result.state_durations) if d > 0]
+    return '\n'.join(lines)
+
+
 def build_delivery(ports, params=None, on_transition=None):
     """The delivery StateMachine over `ports` (see the module docstring)."""
     params = params or DeliveryParams()
@@ -292,5 +308,5 @@ def build_delivery(ports, params=None, on_transition=None):
     return StateMachine(states, transitions, 'Initialise', on_transition)
 
 
-__all__ = ['Result', 'DeliveryParams', 'build_delivery', 'Context', 'DONE', 'FAILED', 'NO_BLOB', 'UNREACHABLE',
-           'SUCTION', 'BLOCKED']
+__all__ = ['Result', 'DeliveryParams', 'build_delivery', 'format_result', 'Context', 'DONE', 'FAILED', 'NO_BLOB',
+           'UNREACHABLE', 'SUCTION', 'BLOCKED']

@@ -66,6 +66,29 @@ def region_box(region, margin_m=0.0):
     return (0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0, x1 - x0 + 2 * margin_m, y1 - y0 + 2 * margin_m)
 
 
+def region_outline(region, margin_m=0.0):
+    """((x0, x1), (y0, y1)) grown by margin_m -> its four corners (counter-clockwise from the lower left).
+
+    >>> region_outline(((0.0, 1.0), (0.0, 0.5)), 0.5)
+    [(-0.5, -0.5), (1.5, -0.5), (1.5, 1.0), (-0.5, 1.0)]
+    """
+    (x0, x1), (y0, y1) = region
+    m = margin_m
+    return [(x0 - m, y0 - m), (x1 + m, y0 - m), (x1 + m, y1 + m), (x0 - m, y1 + m)]
+
+
+def in_region(point, region, grow_m=0.0):
+    """Is point (x, y) inside region ((x0, x1), (y0, y1)) grown by grow_m (edges included)? False for None.
+
+    >>> in_region((1.05, 0.0), ((0.0, 1.0), (0.0, 0.5)), 0.1), in_region((1.15, 0.0), ((0.0, 1.0), (0.0, 0.5)), 0.1)
+    (True, False)
+    """
+    if point is None:
+        return False
+    (x0, x1), (y0, y1) = region
+    return x0 - grow_m <= point[0] <= x1 + grow_m and y0 - grow_m <= point[1] <= y1 + grow_m
+
+
 def region_grid(region, step_m):
     """Points step_m apart over the region (edges included)."""
     (x0, x1), (y0, y1) = region
