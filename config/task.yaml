@@ -22,3 +22,9 @@ survey_region_margin_m: 0.10 # m, survey stops keep the robot this clear of the 
 keep_out_margin_m: 0.05      # m, the drives between survey stops keep the robot's circle off the region grown by this
 survey_min_area_px: 60.0     # block top face must cover this many px where a look counts as seeing it
 place_steps: 4               # Release: the drop-off point first, then 4 steps towards the shifted place point
+
+# Watchdog (TaskNodeParams): a lost server, suction signal or tf link ends the delivery in any state
+tf_stale_timeout_s: 3.0      # s, a link of map <- base_link not updated for this long is lost (<= 0: only its
+                             # publisher's /tf connection dropping counts)
+server_silence_s: 60.0       # s, an action server whose status stays silent this long is gone (a killed one's
+                             # connections drop at once)

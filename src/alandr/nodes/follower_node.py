@@ -12,7 +12,9 @@ Publishes: cmd_vel (geometry_msgs/Twist) at ~control_rate_hz while a goal runs (
 tf: the robot pose is the latest ~global_frame -> ~odom_frame (SLAM's correction, ~10 Hz) composed with the latest
   ~odom_frame -> ~robot_frame (odometry, 50 Hz), so it does not lag to the last scan; never ground truth. The odom
   pose also goes to the law (the PD's d(theta_e)/dt from the odometry's motion, not from SLAM's jumps).
-  ~robot_frame -> the scan's frame (laser pose, read once); the path's frame -> ~global_frame.
+  ~robot_frame -> the scan's frame (laser pose, read once); the path's frame -> ~global_frame. A goal aborts with
+  'no pose: tf <parent> -> <child>: ...' when a link of ~global_frame <- ~robot_frame is lost: its publisher's /tf
+  connection dropped (killed), or no update for ~tf_stale_timeout_s (alandr.nodes.liveness).
 Parameters: config/follower.yaml (defaults: FollowerParams, FollowerNodeParams). ~controller selects 'pd' or
   'pursuit'. With ~log_dir set, each goal writes <log_dir>/track_<controller>_<n>.csv (alandr.control.tracking_log).
 """
@@ -34,7 +36,7 @@ from alandr.control.driven_path import DrivenPath
 from alandr.control.path_controller import FollowerParams, make_controller
 from alandr.control.progress import ProgressMonitor
 from alandr.control.tracking_log import TrackingLog
-from alandr.nodes import nav_common
+from alandr.nodes import liveness, nav_common
 from alandr.msg import FollowPathAction, FollowPathFeedback, FollowPathResult
 from alandr.robot import load_robot
 
@@ -49,6 +51,7 @@ class FollowerNodeParams:
     scan_timeout_s: float = 1.0
     odom_frame: str = 'odom'
     driven_path_rate_hz: float = 2.0   # 0 = no driven_path
+    tf_stale_timeout_s: float = 3.0    # s (ROS time) without an update of a tf link = lost (<= 0: publisher loss only)
 
 
 class FollowerNode:
@@ -177,6 +180,10 @@ class FollowerNode:
             now = rospy.Time.now()
             try:
                 pose, odom_pose = self.poses()
+                lost = liveness.tf_fault(self.buffer, self.listener, self.p.global_frame, self.p.robot_frame,
+                                         self.p.tf_stale_timeout_s)
+                if lost:
+                    return self.finish(log, False, f'no pose: {lost}')
                 last_pose_time = now
             except nav_common.PoseUnavailable as err:
                 self.stop()
