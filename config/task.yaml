@@ -24,7 +24,8 @@ survey_min_area_px: 60.0     # block top face must cover this many px where a lo
 place_steps: 4               # Release: the drop-off point first, then 4 steps towards the shifted place point
 
 # Watchdog (TaskNodeParams): a lost server, suction signal or tf link ends the delivery in any state
-tf_stale_timeout_s: 3.0      # s, a link of map <- base_link not updated for this long is lost (<= 0: only its
-                             # publisher's /tf connection dropping counts)
+tf_stale_timeout_s: 10.0     # s, a link of map <- base_link not updated for this long is lost (<= 0: only its
+                             # publisher's /tf connection dropping counts; a killed publisher is lost at once).
+                             # slam_node's map -> odom lagged 3.4 s once on a loaded machine: keep a margin
 server_silence_s: 60.0       # s, an action server whose status stays silent this long is gone (a killed one's
                              # connections drop at once)

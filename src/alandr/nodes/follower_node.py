@@ -51,7 +51,7 @@ class FollowerNodeParams:
     scan_timeout_s: float = 1.0
     odom_frame: str = 'odom'
     driven_path_rate_hz: float = 2.0   # 0 = no driven_path
-    tf_stale_timeout_s: float = 3.0    # s (ROS time) without an update of a tf link = lost (<= 0: publisher loss only)
+    tf_stale_timeout_s: float = 10.0   # s (ROS time) without an update of a tf link = lost (<= 0: publisher loss only)
 
 
 class FollowerNode:

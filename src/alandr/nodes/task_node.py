@@ -79,7 +79,7 @@ class TaskNodeParams:
     dock_checks: int = 12              # candidates per map pass checked for a docking plan before giving up
     view_before_place: bool = False    # viewpoints also before a drop-off approach over unknown cells
     server_silence_s: float = 60.0     # sim s without server status = gone (a dead one's connection drops at once)
-    tf_stale_timeout_s: float = 3.0    # sim s without an update of a tf link map <- base_link = lost (<= 0: only a
+    tf_stale_timeout_s: float = 10.0   # sim s without an update of a tf link map <- base_link = lost (<= 0: only a
     # publisher whose /tf connection dropped counts)
     coverage_margin_m: float = 0.5     # map coverage is measured over the block region grown by this
     footprint_margin_m: float = 0.03   # clearance of approach poses from mapped obstacles
