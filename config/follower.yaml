@@ -9,6 +9,7 @@ control_rate_hz: 20.0         # Hz of (sim) time
 log_dir: ''                   # write a tracking CSV per goal here ('' = none)
 tf_timeout_s: 0.5             # s without a robot pose before the goal is aborted
 scan_timeout_s: 1.0           # s without a scan before the safety check stops the robot
+tf_stale_timeout_s: 10.0      # s without an update of a tf link map <- base_link = lost (a killed publisher: at once)
 odom_frame: odom              # pose = latest global -> odom composed with the latest odom -> robot
 driven_path_rate_hz: 2.0      # Hz of (sim) time the driven_path (rviz) samples the pose; 0 = none
 

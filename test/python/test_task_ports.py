@@ -143,6 +143,7 @@ def test_a_lost_arm_server_ends_a_navigate_wait_naming_it(ports, node):
 
 
 def test_a_lost_suction_signal_and_a_stale_tf_link_are_faults(ports, node):
+    node.params.tf_stale_timeout_s = 3.0
     assert ports.fault() == ''
     node.suction_sub.impl.connections.clear()
     assert ports.fault() == '/suction/state: its publisher /sim_node went away (no suction signal)'
