@@ -1,14 +1,19 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""alandr.tools.run_trials without a master: arguments, and that a process tree (children in their own sessions,
-as roslaunch starts its nodes) is stopped completely."""
-import os
+"""alandr.tools.run_trials and alandr.trials.processes without a master: arguments, master ports held until the
+master is up, that a process tree (children in their own sessions, as roslaunch starts its nodes) is stopped
+completely, --report-only and the live run choosing the same figures, --resume."""
+import json
+import socket
 import subprocess
 import sys
+import threading
 import time
+import xmlrpc.client
 
 import pytest
 
 from alandr.tools import run_trials
+from alandr.trials import processes
 
 
 def test_arguments_and_defaults():
@@ -33,21 +38,65 @@ def test_kill_tree_stops_children_in_their_own_sessions(tmp_path):
     while not (pidfile.exists() and len(pidfile.read_text().split()) == 2) and time.monotonic() < deadline:
         time.sleep(0.05)
     kids = [int(p) for p in pidfile.read_text().split()]
-    assert set(kids) <= set(run_trials.descendants(proc.pid))
-    run_trials.kill_tree(proc, grace_s=0.5)
+    assert set(kids) <= set(processes.descendants(proc.pid))
+    processes.kill_tree(proc, grace_s=0.5)
     assert proc.poll() is not None
     for pid in kids:
         gone = time.monotonic() + 5.0
-        while run_trials._alive(pid) and time.monotonic() < gone:
+        while processes.alive(pid) and time.monotonic() < gone:
             time.sleep(0.05)
-        assert not run_trials._alive(pid), f'child {pid} survived'
+        assert not processes.alive(pid), f'child {pid} survived'
 
 
-def test_free_ports_differ_and_bind():
-    ports = {run_trials.free_port() for _ in range(5)}
-    assert all(1024 < p < 65536 for p in ports)
-    assert len(ports) >= 2
-    assert os.path.exists('/proc/self/stat')
+def test_a_reserved_port_is_taken_by_no_one_but_a_master():
+    import rosgraph.xmlrpc
+    with processes.PortReservation() as held:
+        plain = socket.socket()                 # another picker that got the number: a plain bind fails
+        with pytest.raises(OSError):
+            plain.bind(('127.0.0.1', held.port))
+        plain.close()
+        others = [processes.PortReservation() for _ in range(200)]     # port-0 binds never get it
+        assert held.port not in {r.port for r in others}
+        for r in others:
+            r.release()
+        # rosmaster's XML-RPC server class (SO_REUSEADDR) binds and serves on it while it is held
+        server = rosgraph.xmlrpc.ThreadingXMLRPCServer(('127.0.0.1', held.port))
+        server.register_function(lambda: [1, 'pid', 42], 'getPid')
+        threading.Thread(target=server.serve_forever, daemon=True).start()
+        try:
+            assert xmlrpc.client.ServerProxy(f'http://127.0.0.1:{held.port}').getPid() == [1, 'pid', 42]
+        finally:
+            server.shutdown()
+            server.server_close()
+
+
+def test_job_holds_the_master_port_until_the_worker_reports(tmp_path, monkeypatch):
+    """The race of issue 15: the port chosen for a job's master was free again (closed) until roslaunch bound it, so
+    a second job, or any node's ephemeral port, could take it. A stand-in worker binds the port plainly, as any
+    competitor would, and says READY only when that fails."""
+    code = ('import json, socket, sys\n'
+            'port = json.loads(sys.argv[1])["port"]\n'
+            's = socket.socket()\n'
+            'try:\n'
+            '    s.bind(("127.0.0.1", port))\n'
+            '    print("@@ERROR port %d was free for anyone" % port, flush=True)\n'
+            'except OSError:\n'
+            '    print("@@READY", flush=True)\n'
+            'sys.stdin.readline()\n')
+
+    def stand_in(self, cfg):
+        return [sys.executable, '-c', code, json.dumps(cfg)]
+
+    monkeypatch.setattr(run_trials.Job, 'worker_command', stand_in)
+    _, args = run_trials.parse_args(['--world', 'w', '--trials', '1', '--seed', '1', '--out', str(tmp_path)])
+    job = run_trials.Job(run_trials.Run(args, '/w.yaml'), 0)
+    try:
+        assert job.start_worker() == ('READY', '')
+        s = socket.socket()                     # released once the worker is up: the master holds it from there
+        s.bind(('127.0.0.1', job.port))
+        s.close()
+    finally:
+        job.stop_worker()
 
 
 def test_report_only_rewrites_report_and_plots_from_results(tmp_path):
@@ -74,6 +123,23 @@ def test_report_only_rewrites_report_and_plots_from_results(tmp_path):
                      'seed_2_fig19.png', 'seed_2_fig20.png']
     assert '![plots/seed_2_fig18.png](plots/seed_2_fig18.png)' in text
     assert run_trials.main(['--out', str(tmp_path / 'nothing'), '--report-only']) == 2
+    # the live run after each trial chooses the same: seed 1 (one leg) while it is alone, then seed 2 first
+    report_only_text = text
+    _, args = run_trials.parse_args(['--world', 'w', '--trials', '3', '--seed', '1', '--out', str(tmp_path),
+                                     '--plots', '1'])
+    run = run_trials.Run(args, '/w.yaml')
+    for p in (tmp_path / 'plots').glob('*.png'):
+        p.unlink()
+    run.finished(records[0])
+    assert sorted(p.name for p in (tmp_path / 'plots').glob('*.png')) == ['seed_1_fig17.png', 'seed_1_fig19.png']
+    run.finished(records[1])
+    assert sorted(p.name for p in (tmp_path / 'plots').glob('*.png')) == [
+        'seed_2_fig17.png', 'seed_2_fig18.png', 'seed_2_fig19.png', 'seed_2_fig20.png']
+    run.args.plots = 2
+    run.write()
+    live = (tmp_path / 'report.md').read_text()
+    figures = [line for line in live.splitlines() if line.startswith('![')]
+    assert figures == [line for line in report_only_text.splitlines() if line.startswith('![')]
 
 
 def test_resume_keeps_finished_trials_and_deals_only_the_missing_seeds(tmp_path):

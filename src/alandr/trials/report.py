@@ -2,9 +2,15 @@
 """report.md of a trial run: the report's Table 1, the run's figures, per-state times, the failures, a table of the
 trials (one row each) and their per-state times, and links to the Figures 17-20 plots.
 
-The input is the dict summarize() returns (what results.json holds).
+The input is the dict summarize() returns (what results.json holds). write_report() is what run_trials calls after
+every trial and for --report-only: which trials get figures is plot_choice()'s decision in both.
 """
 import math
+import os
+import pathlib
+
+from alandr.trials.plots import plot_trial
+from alandr.trials.tracking import TO_BLOCK, TO_DROPOFF
 
 STATE_ORDER = ('Initialise', 'SearchBlock', 'TravelToBlock', 'ReorientAtBlock', 'Grasp', 'LocateBlock',
                'TravelToDropoff', 'ReorientAtDropoff', 'Release')
@@ -104,3 +110,47 @@ def render_report(summary, plots=()):
         lines += [f'![{p}]({p})' for p in plots]
     lines.append('')
     return '\n'.join(lines)
+
+
+def plot_choice(records, count):
+    """Seeds of the trials drawn as Figures 17-20, in report order: trials with tracking samples on both legs first,
+    then the others with samples, each group by seed; the drawing takes the first `count` it can draw.
+
+    >>> from alandr.trials.results import TrialRecord
+    >>> one = {TO_BLOCK: {'samples': 9}}
+    >>> plot_choice([TrialRecord(s, True, tracking_csv=f'tracking/seed_{s}.csv', tracking_legs=legs) for s, legs in
+    ...              ((3, one), (4, dict(one, to_dropoff={'samples': 5})), (5, {}))], 2)
+    [4, 3]
+    """
+    tracked = sorted((r for r in records if r.tracking_csv and r.tracking_legs), key=lambda r: r.seed)
+    both = [r.seed for r in tracked if TO_BLOCK in r.tracking_legs and TO_DROPOFF in r.tracking_legs]
+    return both + [r.seed for r in tracked if r.seed not in both]
+
+
+def write_report(out, summary, records, plots=2, redraw=False, log=print):
+    """Draw the Figures 17-20 of the first `plots` trials of plot_choice() into out/plots/ (only the missing ones
+    unless redraw; figures of trials no longer chosen are removed) and rewrite out/report.md atomically with them.
+    Returns the figure files. A trial whose figures cannot be drawn is logged and the next one is taken."""
+    out = pathlib.Path(out)
+    plot_dir = out / 'plots'
+    by_seed = {r.seed: r for r in records}
+    figures, chosen = [], set()
+    for seed in plot_choice(records, plots):
+        if len(chosen) >= plots:
+            break
+        drawn = sorted(plot_dir.glob(f'seed_{seed}_fig*.png'))
+        if redraw or not drawn:
+            try:
+                drawn = plot_trial(out / by_seed[seed].tracking_csv, plot_dir, f'seed_{seed}')
+            except (OSError, ValueError) as err:
+                log(f'plots of seed {seed}: {err}')
+                continue
+        chosen.add(seed)
+        figures += drawn
+    for stale in plot_dir.glob('seed_*_fig*.png'):
+        if stale not in figures:
+            stale.unlink()
+    tmp = out / '.report.md.tmp'
+    tmp.write_text(render_report(summary, [str(p.relative_to(out)) for p in figures]))
+    os.replace(tmp, out / 'report.md')
+    return figures
