@@ -64,3 +64,45 @@ def test_csv_round_trip(tmp_path):
     (tmp_path / 'bad.csv').write_text('time,x\n1,2\n')
     with pytest.raises(ValueError, match='bad.csv.*missing'):
         read_tracking_csv(tmp_path / 'bad.csv')
+
+
+def test_every_task_state_has_a_leg():
+    """Every state of the delivery machine (with the survey) is on a leg: a state that drives the base and has no
+    leg leaves its drives out of Figures 17-20 (SurveyBlock did)."""
+    from alandr.task.delivery import build_delivery
+
+    class SurveyPorts:
+        def survey_block(self, timeout_s):
+            raise AssertionError('not run')
+
+    states = set(build_delivery(SurveyPorts()).states)
+    assert 'SurveyBlock' in states
+    assert {s: leg_of_state(s) for s in states if leg_of_state(s) == 'other'} == {}
+
+
+def test_the_leg_to_the_block_spans_the_whole_drive_to_the_block(tmp_path):
+    """A recorded trial shaped like the unseen-office seed 7000 one: the mapping turn (0-20 s), the survey drives
+    (20-110 s), a short last approach (110-120 s), the turn at the block; then the drive to the drop-off. The
+    to_block samples of the CSV the figures are drawn from cover 0-130 s, every sample of it."""
+    t = TrialTracking()
+    drives = [('Initialise', [(0.0, 0.0), (0.0, 0.0)], 0.0, 20.0, lambda s: (0.0, 0.0, 0.3 * s)),
+              ('SurveyBlock', [(0.0, 0.0), (3.0, 0.0)], 20.0, 60.0, lambda s: (0.075 * (s - 20), 0.02, 0.0)),
+              ('SurveyBlock', [(3.0, 0.0), (3.0, 2.0)], 60.0, 110.0, lambda s: (3.02, 0.04 * (s - 60), 1.57)),
+              ('TravelToBlock', [(3.0, 2.0), (3.5, 2.0)], 110.0, 120.0, lambda s: (3.0 + 0.05 * (s - 110), 2.0, 0.0)),
+              ('ReorientAtBlock', [(3.5, 2.0)], 120.0, 130.0, lambda s: (3.5, 2.0, 0.1 * (s - 120))),
+              ('TravelToDropoff', [(3.5, 2.0), (0.0, 2.0)], 150.0, 200.0, lambda s: (3.5 - 0.07 * (s - 150), 2.0, 3.1))]
+    for state, path, t0, t1, pose in drives:
+        t.start(path, state, t0)
+        for k in range(int(t1 - t0) * 2 + 1):
+            t.add(t0 + 0.5 * k, pose(t0 + 0.5 * k))
+        t.stop()
+    t.write_csv(tmp_path / 'seed_7000.csv')
+    d = read_tracking_csv(tmp_path / 'seed_7000.csv')
+    legs = np.array(d['leg'])
+    block = d['time'][legs == TO_BLOCK]
+    before_grasp = d['time'][d['time'] <= 130.0]
+    assert (block.min(), block.max()) == (0.0, 130.0)
+    assert len(block) == len(before_grasp) == 41 + 81 + 101 + 21 + 21
+    assert set(legs) == {TO_BLOCK, TO_DROPOFF}           # nothing driven is left out ('other')
+    assert np.all(d['time'][legs == TO_DROPOFF] >= 150.0)
+    assert t.leg_summaries()[TO_BLOCK]['samples'] == len(block)

@@ -10,10 +10,9 @@ import os
 import pathlib
 
 from alandr.trials.plots import plot_trial
-from alandr.trials.tracking import TO_BLOCK, TO_DROPOFF
+from alandr.trials.tracking import TASK_STATES, TO_BLOCK, TO_DROPOFF
 
-STATE_ORDER = ('Initialise', 'SearchBlock', 'TravelToBlock', 'ReorientAtBlock', 'Grasp', 'LocateBlock',
-               'TravelToDropoff', 'ReorientAtDropoff', 'Release')
+STATE_ORDER = tuple(state for state, _ in TASK_STATES)
 
 
 def _num(value, fmt='.1f', none='–'):

@@ -6,7 +6,7 @@ one to the drop-off, replans). Each is a segment: its path (world frame, (N, 2))
 and the ground-truth poses sampled while it ran. The error of a sample is the distance from the true position to
 the segment's path polyline (alandr.control.tracking_log.TrackingLog); the orientation error is the true heading
 minus the path's direction there. The legs of the report's Figures 17-20 are "to_block" (the paths driven before
-the grasp) and "to_dropoff" (after it).
+the grasp, from the first turn of Initialise on) and "to_dropoff" (after it); see TASK_STATES.
 """
 import csv
 import math
@@ -16,9 +16,15 @@ import numpy as np
 from alandr.control.tracking_log import TrackingLog
 
 TO_BLOCK, TO_DROPOFF, OTHER = 'to_block', 'to_dropoff', 'other'
-_STATE_LEGS = {'Initialise': TO_BLOCK, 'SearchBlock': TO_BLOCK, 'TravelToBlock': TO_BLOCK, 'ReorientAtBlock': TO_BLOCK,
-               'Grasp': TO_BLOCK, 'LocateBlock': TO_BLOCK, 'TravelToDropoff': TO_DROPOFF,
-               'ReorientAtDropoff': TO_DROPOFF, 'Release': TO_DROPOFF}
+# The task states of alandr.task.delivery in mission order, each with the leg its drives belong to. The ones that
+# move the base: Initialise (the mapping turn), SurveyBlock (drives between survey stops outside the block region),
+# SearchBlock (base poses around the region), TravelToBlock, ReorientAtBlock, TravelToDropoff, ReorientAtDropoff;
+# Grasp, LocateBlock and Release only move the arm. A state missing here would leave its drives out of the figures.
+TASK_STATES = (('Initialise', TO_BLOCK), ('SurveyBlock', TO_BLOCK), ('SearchBlock', TO_BLOCK),
+               ('TravelToBlock', TO_BLOCK), ('ReorientAtBlock', TO_BLOCK), ('Grasp', TO_BLOCK),
+               ('LocateBlock', TO_BLOCK), ('TravelToDropoff', TO_DROPOFF), ('ReorientAtDropoff', TO_DROPOFF),
+               ('Release', TO_DROPOFF))
+_STATE_LEGS = dict(TASK_STATES)
 CSV_COLUMNS = ('segment', 'leg', 'state', 'time', 'desired_x', 'desired_y', 'actual_x', 'actual_y', 'actual_yaw',
                'position_error', 'orientation_error')
 
