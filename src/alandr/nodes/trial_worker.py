@@ -345,7 +345,6 @@ class Worker:
         return record, restart
 
     def _deliver(self, record, tracking):
-
         with self.lock:
             self.tracking, self.active_goal, self.state = tracking, None, 'Initialise'
         sim0, wall0 = self._sim_now(), time.monotonic()
@@ -369,6 +368,14 @@ class Worker:
                 raise TrialError(reason + '; the goal did not end when cancelled', restart=True)
         finally:
             record.sim_s, record.wall_s = rospy.get_time() - sim0, time.monotonic() - wall0
+        if done:
+            # the status topic can end the goal before the result topic brings its result (seen: seed 2 of 2 on one
+            # stack recorded 'goal SUCCEEDED without a reason' and no state times)
+            try:
+                self.wait_until(lambda: self.client.get_result() is not None, 10.0, 30.0, 'deliver: result')
+            except TrialError as err:
+                if err.restart:
+                    raise
         result = self.client.get_result()
         if result is not None:
             record.state_durations = {n: float(d) for n, d in zip(result.state_names, result.state_durations)}
