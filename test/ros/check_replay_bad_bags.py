@@ -28,7 +28,7 @@ import rostest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bad_bags import make_bad_bags  # noqa: E402
 
-from alandr.figures.grid import load_map_server  # noqa: E402
+from alandr.mapping.map_files import load_map  # noqa: E402
 
 TOP = pathlib.Path(__file__).resolve().parents[2]
 GOOD = TOP / 'test' / 'data' / 'scene1_drive.bag'
@@ -101,7 +101,7 @@ class ReplayBadBags(unittest.TestCase):
         print(f'replay_slam scene1_drive.bag: exit {status} after {wall:.0f} s', flush=True)
         self.assertEqual(status, 0, out[-3000:])
         self.assertIn('of the bag\'s 747 scans; the map has', out)
-        known = int((load_map_server(out_dir / 'map.yaml').data >= 0).sum())
+        known = int((load_map(out_dir / 'map.yaml').data >= 0).sum())
         self.assertGreater(known, 10000, 'the replayed map knows too few cells')
 
 

@@ -52,7 +52,7 @@ from tf2_msgs.msg import TFMessage
 from alandr.figures.draw import draw_map
 from alandr.figures.geometry import localisation_errors
 from alandr.mapping.bag_check import BAD_BAG, FAILED, ReplayFrames, replay_verdict
-from alandr.mapping.map_files import OccupancyMap, save_map as save_map_server
+from alandr.mapping.map_files import OccupancyMap, save_map
 from alandr.tools.replay_slam import check_bag_file
 
 
@@ -263,7 +263,7 @@ def main():
     m = OccupancyMap(np.asarray(grid.data, dtype=np.int8).reshape(info.height, info.width), info.resolution,
                      (info.origin.position.x, info.origin.position.y))
     os.makedirs(out_dir, exist_ok=True)
-    pgm, yml = save_map_server(m, os.path.join(out_dir, map_name))
+    pgm, yml = save_map(m, os.path.join(out_dir, map_name))
     png = draw_map(os.path.join(out_dir, map_name + '.png'), m, title='map replayed from the bag')
     rospy.loginfo('bag_replay: wrote %s, %s, %s', yml, pgm, png)
     if truth and slam:
