@@ -3,8 +3,8 @@
 find_package(ZLIB REQUIRED)
 
 add_library(alandr_common
-  ${PROJECT_SOURCE_DIR}/src/core/carmen.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/trajectory_metrics.cpp)
+  ${PROJECT_SOURCE_DIR}/src/core/io/carmen.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/eval/trajectory_metrics.cpp)
 target_include_directories(alandr_common PUBLIC ${PROJECT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(alandr_common PUBLIC ZLIB::ZLIB)
 set_target_properties(alandr_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -15,17 +15,17 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(carmen_test alandr_common GTest::gtest_main)  # catkin links GTest::gtest only
     target_compile_definitions(carmen_test PRIVATE ALANDR_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data")
   endif()
-  catkin_add_gtest(slam_metrics_test ${PROJECT_SOURCE_DIR}/test/cpp/slam_metrics_test.cpp)
-  if(TARGET slam_metrics_test)
-    target_link_libraries(slam_metrics_test alandr_common GTest::gtest_main)
+  catkin_add_gtest(trajectory_metrics_test ${PROJECT_SOURCE_DIR}/test/cpp/trajectory_metrics_test.cpp)
+  if(TARGET trajectory_metrics_test)
+    target_link_libraries(trajectory_metrics_test alandr_common GTest::gtest_main)
   endif()
 endif()
 
 if(CATKIN_ENABLE_TESTING)
   # ScanClock (include/alandr/common/scan_clock.h): stale scans vs the clock going back (slam_node, localizer_node).
-  catkin_add_gtest(common_scan_clock_test ${PROJECT_SOURCE_DIR}/test/cpp/common_scan_clock_test.cpp)
-  if(TARGET common_scan_clock_test)
-    target_include_directories(common_scan_clock_test PRIVATE ${PROJECT_SOURCE_DIR}/include)
-    target_link_libraries(common_scan_clock_test GTest::gtest_main)
+  catkin_add_gtest(scan_clock_test ${PROJECT_SOURCE_DIR}/test/cpp/scan_clock_test.cpp)
+  if(TARGET scan_clock_test)
+    target_include_directories(scan_clock_test PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(scan_clock_test GTest::gtest_main)
   endif()
 endif()

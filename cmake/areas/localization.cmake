@@ -31,10 +31,10 @@ install(TARGETS localizer_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINA
 if(CATKIN_ENABLE_TESTING)
   foreach(test_name
       map_file_test
-      localization_motion_model_test
-      localization_likelihood_field_test
-      localization_particle_filter_test
-      localization_localizer_test)
+      motion_model_test
+      likelihood_field_test
+      particle_filter_test
+      localizer_test)
     catkin_add_gtest(${test_name} ${PROJECT_SOURCE_DIR}/test/cpp/${test_name}.cpp)
     if(TARGET ${test_name})
       # catkin_add_gtest links GTest::gtest only; these tests use gtest's main().
@@ -46,12 +46,10 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ROS nodes: thin wrappers around the cores (they link the cores plus catkin).
-add_library(alandr_localization_ros
-  ${PROJECT_SOURCE_DIR}/src/nodes/localization_conversions.cpp
-  ${PROJECT_SOURCE_DIR}/src/nodes/localizer_node.cpp)
+add_library(alandr_localization_ros ${PROJECT_SOURCE_DIR}/src/nodes/localizer_node.cpp)
 target_include_directories(alandr_localization_ros PUBLIC ${PROJECT_SOURCE_DIR}/include ${catkin_INCLUDE_DIRS})
-# Poses and transforms: the shared conversions of alandr_slam_ros (include/alandr/nodes/conversions.h).
-target_link_libraries(alandr_localization_ros PUBLIC alandr_localization alandr_slam_ros ${catkin_LIBRARIES})
+# Messages <-> core types: alandr_ros (include/alandr/nodes/conversions.h).
+target_link_libraries(alandr_localization_ros PUBLIC alandr_localization alandr_ros ${catkin_LIBRARIES})
 add_dependencies(alandr_localization_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 foreach(node localizer_node map_server map_saver)

@@ -1,12 +1,12 @@
 # Issue 3: Hector-style SLAM. ROS-free core alandr_slam (include/ + Eigen), slam_bench, slam_node, gtests, rostests.
 add_library(alandr_slam
-  ${PROJECT_SOURCE_DIR}/src/core/occupancy_grid.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/scan_matcher.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/scan_sampling.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/multi_res_map.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/scan_filter.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/hector_slam.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam_params_io.cpp)
+  ${PROJECT_SOURCE_DIR}/src/core/grid/occupancy_grid.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/slam/scan_matcher.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/slam/scan_sampling.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/slam/multi_res_map.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/slam/scan_filter.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/slam/hector_slam.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/slam/slam_params_io.cpp)
 target_include_directories(alandr_slam PUBLIC ${PROJECT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(alandr_slam PUBLIC alandr_common)
 set_target_properties(alandr_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -16,34 +16,35 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(alandr_slam PRIVATE -fno-semantic-interposition)
 endif()
 
-set(ALANDR_SLAM_GTESTS slam_grid_test slam_matcher_test slam_scan_filter_test slam_processor_test)
+set(ALANDR_SLAM_GTESTS occupancy_grid_test scan_matcher_test scan_filter_test hector_slam_test)
 
 if(NOT ALANDR_DEV_NO_ROS)
-  # ROS side: conversions (shared with the localiser, read-only for them), bag reader, node, bench with bag support.
-  add_library(alandr_slam_ros
+  # ROS side shared by the C++ nodes and slam_bench: the message conversions (nodes/conversions.h: SLAM's and the
+  # localiser's types) and the bag reader. Then slam_node and the bench with bag support.
+  add_library(alandr_ros
     ${PROJECT_SOURCE_DIR}/src/nodes/conversions.cpp
     ${PROJECT_SOURCE_DIR}/src/nodes/bag_scans.cpp)
-  target_include_directories(alandr_slam_ros PUBLIC ${PROJECT_SOURCE_DIR}/include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(alandr_slam_ros PUBLIC alandr_slam ${catkin_LIBRARIES})
+  target_include_directories(alandr_ros PUBLIC ${PROJECT_SOURCE_DIR}/include ${catkin_INCLUDE_DIRS})
+  target_link_libraries(alandr_ros PUBLIC alandr_slam alandr_localization ${catkin_LIBRARIES})
 
   add_executable(slam_node ${PROJECT_SOURCE_DIR}/src/nodes/slam_main.cpp ${PROJECT_SOURCE_DIR}/src/nodes/slam_node.cpp)
   target_include_directories(slam_node PRIVATE ${catkin_INCLUDE_DIRS})
-  target_link_libraries(slam_node alandr_slam_ros ${catkin_LIBRARIES})
+  target_link_libraries(slam_node alandr_ros ${catkin_LIBRARIES})
   add_dependencies(slam_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
-  add_executable(slam_bench ${PROJECT_SOURCE_DIR}/src/nodes/slam_bench.cpp)
+  add_executable(slam_bench ${PROJECT_SOURCE_DIR}/src/tools/slam_bench.cpp)
   target_compile_definitions(slam_bench PRIVATE ALANDR_SLAM_BENCH_ROSBAG
     ALANDR_SLAM_NODE_CONFIG="${PROJECT_SOURCE_DIR}/config/slam.yaml")
   target_include_directories(slam_bench PRIVATE ${OpenCV_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
-  target_link_libraries(slam_bench alandr_slam_ros ${OpenCV_LIBS} ${catkin_LIBRARIES})
+  target_link_libraries(slam_bench alandr_ros ${OpenCV_LIBS} ${catkin_LIBRARIES})
 
   install(TARGETS slam_node slam_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-  install(TARGETS alandr_common alandr_slam alandr_slam_ros
+  install(TARGETS alandr_common alandr_slam alandr_ros
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-  list(APPEND ALANDR_SLAM_GTESTS slam_conversions_test)
+  list(APPEND ALANDR_SLAM_GTESTS conversions_test)
 else()
   # Developer build without ROS (CARMEN only).
-  add_executable(slam_bench ${PROJECT_SOURCE_DIR}/src/nodes/slam_bench.cpp)
+  add_executable(slam_bench ${PROJECT_SOURCE_DIR}/src/tools/slam_bench.cpp)
   target_include_directories(slam_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(slam_bench alandr_slam ${OpenCV_LIBS})
 endif()
@@ -53,8 +54,8 @@ if(CATKIN_ENABLE_TESTING)
     if(EXISTS ${PROJECT_SOURCE_DIR}/test/cpp/${t}.cpp)
       catkin_add_gtest(${t} ${PROJECT_SOURCE_DIR}/test/cpp/${t}.cpp)
       if(TARGET ${t})
-        if(t STREQUAL "slam_conversions_test")
-          target_link_libraries(${t} alandr_slam_ros GTest::gtest_main)
+        if(t STREQUAL "conversions_test")
+          target_link_libraries(${t} alandr_ros GTest::gtest_main)
         else()
           target_link_libraries(${t} alandr_slam GTest::gtest_main)  # catkin links GTest::gtest only
         endif()

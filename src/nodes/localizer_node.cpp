@@ -9,7 +9,7 @@
 #include <tf2/LinearMath/Matrix3x3.h>
 #include <tf2/LinearMath/Quaternion.h>
 
-#include "alandr/nodes/localization_conversions.h"
+#include "alandr/nodes/conversions.h"
 
 namespace alandr
 {

@@ -2,9 +2,7 @@
 // map_saver: saves the first map received as map_server YAML + PGM, as ROS 1 map_saver does, then exits.
 //
 //   rosrun alandr map_saver [-f NAME] [--occ PERCENT] [--free PERCENT] [map:=TOPIC]
-// Subscribes: map (nav_msgs/OccupancyGrid). Writes NAME.pgm and NAME.yaml (NAME defaults to "map"; a relative NAME is
-// relative to the working directory). Cells 0..free (default 25) are written free (254), cells >= occ (default 65)
-// occupied (0), the rest unknown (205). Exits 0 once saved, 1 on a write error or bad arguments.
+// Exits 0 once saved, 1 on a write error or bad arguments. Topics and file format: docs/ros_api.md#map_saver.
 #include <cstdlib>
 #include <string>
 
@@ -12,7 +10,7 @@
 #include <ros/ros.h>
 
 #include "alandr/maps/map_file.h"
-#include "alandr/nodes/localization_conversions.h"
+#include "alandr/nodes/conversions.h"
 
 namespace
 {

@@ -2,12 +2,7 @@
 // map_server: serves a map_server YAML + PGM map file, as ROS 1 map_server does.
 //
 //   rosrun alandr map_server MAP.yaml        (or ~yaml_filename when no argument is given)
-// Publishes: map (nav_msgs/OccupancyGrid, latched), map_metadata (nav_msgs/MapMetaData, latched)
-// Services:  static_map (nav_msgs/GetMap)
-// Parameters: ~frame_id (string, "map"): the map's frame.
-//             ~world_frame (string, "" = none): also publish the static tf world_frame -> frame_id (not in ROS
-//             map_server; Debian has no static_transform_publisher), the map frame's pose in it given by
-//             ~world_to_map ([x, y, yaw] in m, m, rad; default [0, 0, 0]: the map frame is the world frame).
+// Topics, services and parameters: docs/ros_api.md#map_server.
 // A missing, truncated or inconsistent file is reported with the file and the field, and the node exits 1; so is a
 // malformed ~world_to_map.
 #include <cmath>
@@ -22,7 +17,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include "alandr/maps/map_file.h"
-#include "alandr/nodes/localization_conversions.h"
+#include "alandr/nodes/conversions.h"
 
 int main(int argc, char** argv)
 {

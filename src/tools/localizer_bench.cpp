@@ -33,6 +33,7 @@
 #include "alandr/localization/localizer.h"
 #include "alandr/localization/reference_map.h"
 #include "alandr/maps/map_file.h"
+#include "bench_common.h"
 
 namespace
 {
@@ -123,13 +124,6 @@ bool setParam(LocalizerParams& p, const std::string& name, const std::string& va
     return true;
   }
   return false;
-}
-
-double threadCpuSeconds()
-{
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 int usage(const std::string& error)
@@ -233,9 +227,9 @@ int main(int argc, char** argv)
       scan.range_min = 0.0;
       scan.range_max = alandr::io::CARMEN_NO_RETURN_RANGE;
       const Pose2D odom = s.has_odom ? s.odom_pose : Pose2D();
-      const double t0 = threadCpuSeconds();
+      const double t0 = alandr::tools::threadCpuSeconds();
       const alandr::localization::ScanOutcome outcome = localizer.processScan(scan, odom);
-      const double dt = threadCpuSeconds() - t0;
+      const double dt = alandr::tools::threadCpuSeconds() - t0;
       if (outcome.status == alandr::localization::ScanOutcome::Status::UPDATED)
       {
         ++updates;
@@ -268,18 +262,7 @@ int main(int argc, char** argv)
 
     if (!out_dir.empty())
     {
-      mkdir(out_dir.c_str(), 0755);
-      std::ofstream csv(out_dir + "/trajectory.csv");
-      if (!csv)
-      {
-        throw std::runtime_error("cannot write '" + out_dir + "/trajectory.csv'");
-      }
-      csv << "scan,t,x,y,theta\n" << std::fixed;
-      for (size_t i = 0; i < estimate.size(); ++i)
-      {
-        csv << i << "," << std::setprecision(6) << stamps[i] << "," << estimate[i].x << "," << estimate[i].y << ","
-            << estimate[i].theta << "\n";
-      }
+      alandr::tools::writeTrajectoryCsv(out_dir, stamps, estimate);
       alandr::maps::saveMap(map, out_dir + "/reference_map");
     }
 

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The one place where ROS messages meet the ROS-free core types (cartographer_ros msg_conversion.h). Shared:
-// the SLAM node owns it, the localiser node may use it read-only.
+// The one place where ROS messages meet the ROS-free core types (cartographer_ros msg_conversion.h), for every C++
+// node and slam_bench's bag reader. The cores keep two scan types and two grid types on purpose: SLAM's RawScan
+// carries the message's fields for slam::filterScan to validate, the localiser's RangeScan one angle per beam (a
+// laser mounted upside down mirrors them); grid::OccupancyGrid is SLAM's growing log-odds map, maps::OccupancyMap a
+// map_server map (cell values -1/0..100).
 #ifndef ALANDR_NODES_CONVERSIONS_H
 #define ALANDR_NODES_CONVERSIONS_H
 
@@ -15,6 +18,8 @@
 
 #include "alandr/common/pose2d.h"
 #include "alandr/grid/occupancy_grid.h"
+#include "alandr/localization/localizer.h"
+#include "alandr/maps/occupancy_map.h"
 #include "alandr/slam/scan_filter.h"
 
 namespace alandr
@@ -49,6 +54,20 @@ void toOccupancyGridMsg(const grid::OccupancyGrid& grid, nav_msgs::OccupancyGrid
 
 /// True when a string is a valid, non-empty tf frame id (no leading slash required, no spaces).
 bool isValidFrameId(const std::string& frame);
+
+/// The grid's cells and geometry (info.origin's yaw kept). Returns false and sets `error` when the grid is empty or
+/// its data size does not match width * height.
+bool occupancyMapFromMsg(const nav_msgs::OccupancyGrid& msg, maps::OccupancyMap& map, std::string& error);
+
+/// The map as a message (frame and stamp left to the caller).
+nav_msgs::OccupancyGrid occupancyMapToMsg(const maps::OccupancyMap& map);
+
+/// Ranges (float -> double, NaN/inf kept for the core to skip) and their beam angles angle_min + i * increment.
+/// Returns false and sets `error` for a non-finite or zero angle_increment, or when the number of ranges minus one is
+/// not within one increment of (angle_max - angle_min) / angle_increment (a wrong-length or empty scan). `upside_down`
+/// mirrors the angles (a laser mounted with its z axis down).
+bool rangeScanFromMsg(const sensor_msgs::LaserScan& msg, bool upside_down, localization::RangeScan& scan,
+                      std::string& error);
 }  // namespace nodes
 }  // namespace alandr
 

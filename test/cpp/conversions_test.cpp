@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// LaserScan -> filtered points with inf / NaN / below range_min beams (as cartographer_ros'
-// LaserScanToPointCloudWithInfinityAndNaN), pose/transform/covariance/occupancy message conversions. No ROS master.
+// LaserScan -> SLAM points with inf / NaN / below range_min beams (as cartographer_ros'
+// LaserScanToPointCloudWithInfinityAndNaN); LaserScan -> the localiser's RangeScan (inf/NaN kept, a 683-beam URG
+// scan, wrong lengths, zero or non-finite angles); pose/transform/covariance/occupancy messages. No ROS master.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -151,4 +152,129 @@ TEST(Conversions, RequestedPoseIsCheckedBeforeUse)
   geometry_msgs::Pose inf_q = p;
   inf_q.orientation.x = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(toPose2DChecked(inf_q, out));  // 'why' optional
+}
+
+namespace
+{
+/// A Hokuyo URG-04LX as urg_node reports it: 683 beams 2 pi / 1024 apart whose angle_max lies 682.67 increments past
+/// angle_min (the driver rounds the span, not the beam count).
+sensor_msgs::LaserScan urgScan()
+{
+  sensor_msgs::LaserScan s;
+  s.header.stamp.fromSec(12.5);
+  s.angle_increment = static_cast<float>(2.0 * M_PI / 1024.0);
+  s.angle_min = -2.0862138f;
+  s.angle_max = s.angle_min + 682.67f * s.angle_increment;
+  s.range_min = 0.02f;
+  s.range_max = 5.6f;
+  s.ranges.assign(683, 1.5f);
+  return s;
+}
+}  // namespace
+
+TEST(RangeScanFromMsg, KeepsInfAndNaNBeamsForTheCoreToSkip)
+{
+  sensor_msgs::LaserScan s = urgScan();
+  s.ranges[0] = std::numeric_limits<float>::infinity();
+  s.ranges[1] = -std::numeric_limits<float>::infinity();
+  s.ranges[2] = std::numeric_limits<float>::quiet_NaN();
+  alandr::localization::RangeScan scan;
+  std::string error;
+  ASSERT_TRUE(rangeScanFromMsg(s, false, scan, error)) << error;
+  ASSERT_EQ(scan.ranges.size(), 683u);
+  EXPECT_TRUE(std::isinf(scan.ranges[0]) && scan.ranges[0] > 0);
+  EXPECT_TRUE(std::isinf(scan.ranges[1]) && scan.ranges[1] < 0);
+  EXPECT_TRUE(std::isnan(scan.ranges[2]));
+  EXPECT_DOUBLE_EQ(scan.ranges[3], 1.5);
+  EXPECT_DOUBLE_EQ(scan.stamp, 12.5);
+  EXPECT_NEAR(scan.range_min, 0.02, 1e-7);
+  EXPECT_NEAR(scan.range_max, 5.6, 1e-6);
+}
+
+TEST(RangeScanFromMsg, UrgScanOf683BeamsGetsOneAnglePerBeam)
+{
+  const sensor_msgs::LaserScan s = urgScan();
+  alandr::localization::RangeScan scan, mirrored;
+  std::string error;
+  ASSERT_TRUE(rangeScanFromMsg(s, false, scan, error)) << error;
+  ASSERT_TRUE(rangeScanFromMsg(s, true, mirrored, error)) << error;
+  ASSERT_EQ(scan.angles.size(), 683u);
+  for (size_t i : {size_t{0}, size_t{341}, size_t{682}})
+  {
+    const double expected = s.angle_min + static_cast<double>(i) * s.angle_increment;
+    EXPECT_NEAR(scan.angles[i], expected, 1e-9) << i;
+    EXPECT_NEAR(mirrored.angles[i], -expected, 1e-9) << i;  // a laser mounted upside down
+  }
+  EXPECT_LT(scan.angles[682], s.angle_max);  // angle_max lies 0.67 increments past the last beam
+  EXPECT_LT(s.angle_max - scan.angles[682], s.angle_increment);
+}
+
+TEST(RangeScanFromMsg, RefusesScansWhoseLengthTheAnglesDoNotGive)
+{
+  alandr::localization::RangeScan scan;
+  for (size_t n : {size_t{0}, size_t{1}, size_t{681}, size_t{682}, size_t{685}, size_t{1366}})
+  {
+    sensor_msgs::LaserScan s = urgScan();
+    s.ranges.assign(n, 1.0f);
+    std::string error;
+    EXPECT_FALSE(rangeScanFromMsg(s, false, scan, error)) << n;
+    EXPECT_NE(error.find("scan has " + std::to_string(n) + " ranges, its angles give 684"), std::string::npos)
+        << n << ": " << error;
+  }
+  for (size_t n : {size_t{683}, size_t{684}})  // n - 1 within one increment of the 682.67 increments spanned
+  {
+    sensor_msgs::LaserScan s = urgScan();
+    s.ranges.assign(n, 1.0f);
+    std::string error;
+    EXPECT_TRUE(rangeScanFromMsg(s, false, scan, error)) << n << ": " << error;
+  }
+}
+
+TEST(RangeScanFromMsg, RefusesZeroOrNonFiniteAngles)
+{
+  alandr::localization::RangeScan scan;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < 4; ++k)
+  {
+    sensor_msgs::LaserScan s = urgScan();
+    if (k == 0)
+      s.angle_increment = 0.0f;
+    else if (k == 1)
+      s.angle_increment = nan;
+    else if (k == 2)
+      s.angle_min = -inf;
+    else
+      s.angle_max = nan;
+    std::string error;
+    EXPECT_FALSE(rangeScanFromMsg(s, false, scan, error)) << k;
+    EXPECT_NE(error.find("non-finite or zero angles"), std::string::npos) << k << ": " << error;
+  }
+}
+
+TEST(OccupancyMapMsg, RoundTripsAndRefusesAWrongDataSize)
+{
+  alandr::maps::OccupancyMap map;
+  map.width = 3;
+  map.height = 2;
+  map.resolution = 0.05;
+  map.origin = Pose2D(-1.0, 2.0, 0.5);
+  map.data = {-1, 0, 100, 50, 0, -1};
+  const nav_msgs::OccupancyGrid msg = occupancyMapToMsg(map);
+  alandr::maps::OccupancyMap back;
+  std::string error;
+  ASSERT_TRUE(occupancyMapFromMsg(msg, back, error)) << error;
+  EXPECT_EQ(back.width, 3);
+  EXPECT_EQ(back.height, 2);
+  EXPECT_NEAR(back.resolution, 0.05, 1e-7);
+  EXPECT_NEAR(back.origin.theta, 0.5, 1e-9);
+  EXPECT_EQ(back.data, map.data);
+  nav_msgs::OccupancyGrid bad = msg;
+  bad.data.pop_back();
+  EXPECT_FALSE(occupancyMapFromMsg(bad, back, error));
+  EXPECT_NE(error.find("map data has 5 cells, width * height = 6"), std::string::npos) << error;
+  bad = msg;
+  bad.info.width = 0;
+  EXPECT_FALSE(occupancyMapFromMsg(bad, back, error));
+  EXPECT_NE(error.find("empty map"), std::string::npos) << error;
 }

@@ -33,6 +33,7 @@
 #include "alandr/io/carmen.h"
 #include "alandr/slam/hector_slam.h"
 #include "alandr/slam/slam_params_io.h"
+#include "bench_common.h"
 
 #ifdef ALANDR_SLAM_BENCH_ROSBAG
 #include "alandr/nodes/bag_scans.h"
@@ -147,14 +148,6 @@ void writeMapPng(const slam::HectorSlam& s, const std::string& file)
   cv::imwrite(file, img);
 }
 
-/// CPU time of this thread (ms): the time one core spends on the scan, independent of other load on the machine.
-double threadCpuMs()
-{
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
 std::string jsonNumber(double v)
 {
   if (!std::isfinite(v))
@@ -253,7 +246,7 @@ int main(int argc, char** argv)
     bool all_ref = true;
     for (const auto& b : scans)
     {
-      const double t0 = threadCpuMs();
+      const double t0 = alandr::tools::threadCpuSeconds();
       slam::FilteredScan f = slam::filterScan(b.raw, b.laser_in_base, fp);
       slam::ScanInput in;
       in.stamp = b.t;
@@ -265,7 +258,7 @@ int main(int argc, char** argv)
         in.points_base = std::move(f.points_base);  // no copy inside the timed region
       }
       const slam::SlamUpdateResult r = s.update(in);
-      ms.push_back(threadCpuMs() - t0);
+      ms.push_back(1e3 * (alandr::tools::threadCpuSeconds() - t0));
       est.push_back(r.pose);
       ref.push_back(b.ref);
       all_ref = all_ref && b.has_ref;
@@ -287,19 +280,12 @@ int main(int argc, char** argv)
     }
     if (!out_dir.empty())
     {
-      mkdir(out_dir.c_str(), 0755);
-      std::ofstream csv(out_dir + "/trajectory.csv");
-      if (!csv)
+      std::vector<double> stamps;
+      for (const auto& b : scans)
       {
-        throw std::runtime_error("cannot write '" + out_dir + "/trajectory.csv'");
+        stamps.push_back(b.t);
       }
-      csv << "scan,t,x,y,theta\n";
-      char line[256];
-      for (size_t i = 0; i < est.size(); ++i)
-      {
-        std::snprintf(line, sizeof(line), "%zu,%.6f,%.6f,%.6f,%.6f\n", i, scans[i].t, est[i].x, est[i].y, est[i].theta);
-        csv << line;
-      }
+      alandr::tools::writeTrajectoryCsv(out_dir, stamps, est);
       writeMapPng(s, out_dir + "/map.png");
     }
     const double nan = std::numeric_limits<double>::quiet_NaN();

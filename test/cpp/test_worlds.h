@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Synthetic 2-D worlds made of line segments and an ideal range finder for the SLAM gtests.
-#ifndef ALANDR_TEST_SLAM_TEST_WORLD_H
-#define ALANDR_TEST_SLAM_TEST_WORLD_H
+// Synthetic 2-D worlds made of line segments and an ideal range finder, shared by the gtests.
+#ifndef ALANDR_TEST_TEST_WORLDS_H
+#define ALANDR_TEST_TEST_WORLDS_H
 
 #include <Eigen/Core>
 #include <cmath>
@@ -101,4 +101,4 @@ inline std::vector<Eigen::Vector2d> simulateScan(const std::vector<Segment>& wor
 }
 }  // namespace alandr_test
 
-#endif  // ALANDR_TEST_SLAM_TEST_WORLD_H
+#endif  // ALANDR_TEST_TEST_WORLDS_H

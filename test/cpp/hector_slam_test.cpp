@@ -8,7 +8,7 @@
 
 #include "alandr/slam/hector_slam.h"
 #include "alandr/slam/slam_params_io.h"
-#include "slam_test_world.h"
+#include "test_worlds.h"
 
 using alandr::Pose2D;
 using alandr::slam::HectorSlam;

@@ -13,7 +13,7 @@
 #include "alandr/slam/multi_res_map.h"
 #include "alandr/slam/scan_matcher.h"
 #include "alandr/slam/scan_sampling.h"
-#include "slam_test_world.h"
+#include "test_worlds.h"
 
 using alandr::Pose2D;
 using alandr::grid::MapLimits;

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What slam_bench and localizer_bench share: the thread CPU timer their per-scan figures use and the trajectory file
+// they write (docs/benchmarks.md).
+#ifndef ALANDR_TOOLS_BENCH_COMMON_H
+#define ALANDR_TOOLS_BENCH_COMMON_H
+
+#include <sys/stat.h>
+#include <time.h>
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "alandr/common/pose2d.h"
+
+namespace alandr
+{
+namespace tools
+{
+/// CPU time of the calling thread (s): what one core spent, independent of other load on the machine.
+inline double threadCpuSeconds()
+{
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// Makes `dir` (one level) and writes dir/trajectory.csv: scan,t,x,y,theta, one row per pose, 6 decimals.
+/// Throws std::runtime_error naming the file when it cannot be written.
+inline void writeTrajectoryCsv(const std::string& dir, const std::vector<double>& stamps,
+                               const std::vector<Pose2D>& poses)
+{
+  mkdir(dir.c_str(), 0755);
+  const std::string path = dir + "/trajectory.csv";
+  std::ofstream csv(path);
+  if (!csv)
+  {
+    throw std::runtime_error("cannot write '" + path + "'");
+  }
+  csv << "scan,t,x,y,theta\n";
+  char line[256];
+  for (size_t i = 0; i < poses.size() && i < stamps.size(); ++i)
+  {
+    std::snprintf(line, sizeof(line), "%zu,%.6f,%.6f,%.6f,%.6f\n", i, stamps[i], poses[i].x, poses[i].y,
+                  poses[i].theta);
+    csv << line;
+  }
+}
+}  // namespace tools
+}  // namespace alandr
+
+#endif  // ALANDR_TOOLS_BENCH_COMMON_H
