@@ -1,6 +1,6 @@
 # follower_node parameters (loaded by launch/navigate.launch). The defaults live in
 # alandr.control.path_controller.FollowerParams and alandr.nodes.follower_node.FollowerNodeParams;
-# test/python/test_control_config.py keeps this file equal to them.
+# test/python/test_planning_config.py keeps this file equal to them.
 
 # Frames and loop
 global_frame: map

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// slam_node entry point (interface documented in alandr/nodes/slam_node.h and the README).
+// slam_node entry point (its ROS API: docs/ros_api.md#slam_node).
 #include <ros/ros.h>
 
 #include <stdexcept>

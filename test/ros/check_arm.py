@@ -3,7 +3,7 @@
 """rostest of launch/arm.launch (test/ros/arm.test): the base stands still in an empty room; the simulator puts
 the block at 20 random points of the report's grasp region (0.2-0.375 m from the UR3 base, bearing within +-130
 deg) that are not under the robot's own footprint (the region's rear part lies under our chassis: the UR3 stands
-0.10 m ahead of the axle, see the README), and each time the arm picks it and places it on a point beside it;
+0.10 m ahead of the axle, see docs/arm.md), and each time the arm picks it and places it on a point beside it;
 a block outside the reachable set is refused before any motion. Every wait has a wall-clock deadline."""
 import math
 import threading

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Helpers of the task rostest checkers (test/ros/check_task_*.py): the trial reset contract, goals, ground truth.
 
-The reset contract between deliveries in one running stack (what run_trials does; the README):
+The reset contract between deliveries in one running stack (what run_trials does; docs/task.md):
   1. sim/reset(seed): new robot start and block pose (odometry and the collision counter zeroed);
   2. publish initialpose (frame map; map = world under SLAM) at the returned robot pose, once slam_node (or the
      localiser) is subscribed, so it restarts there;

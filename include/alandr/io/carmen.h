@@ -70,7 +70,7 @@ struct CarmenLog
   int warnings_not_kept = 0;           ///< warnings beyond those 20
 };
 
-/// Readings at or above this are no-returns in CARMEN logs (README: 50 m and more).
+/// Readings at or above this are no-returns in CARMEN logs (../shared/datasets/README.md: 50 m and more).
 constexpr double CARMEN_NO_RETURN_RANGE = 50.0;
 
 /// Beam angles of a CARMEN front laser with n readings (rad, laser frame). Example: n = 180 gives -pi/2 ... +89 deg.

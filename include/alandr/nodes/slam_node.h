@@ -1,25 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // slam_node: ROS wrapper of alandr::slam::HectorSlam, a drop-in for hector_mapping (same parameter names/topics).
-//
-// Subscribes: scan (sensor_msgs/LaserScan, ~scan_topic) through a tf2_ros::MessageFilter on base_frame;
-//             initialpose (geometry_msgs/PoseWithCovarianceStamped): restart at that pose;
-//             syscommand (std_msgs/String): "reset" clears the map.
-// Publishes:  map + map_metadata (latched, every ~map_pub_period s), slam_out_pose (geometry_msgs/PoseStamped),
-//             poseupdate (geometry_msgs/PoseWithCovarianceStamped); tf map->odom (~pub_map_odom_transform; map->base
-//             when no odom frame exists) and static world->map = identity (~pub_world_map_transform).
-// Services:   dynamic_map (nav_msgs/GetMap, ~advertise_map_service), reset_map (std_srvs/Trigger),
-//             pause_mapping (std_srvs/SetBool), restart_mapping_with_new_pose (alandr/ResetMapping, hector's type:
-//             geometry_msgs/Pose initial_pose of base_link in map, empty response).
-// tf used:    laser frame -> base_frame (~use_tf_scan_transformation), odom_frame -> base_frame (motion prior),
-//             map_frame -> base_frame at the first scan after start or a reset to the default pose
-//             (~use_tf_pose_start_estimate: the start pose comes from tf instead of ~initial_pose).
-// ~Params:    every SlamParams field under its own name (defaults and units in alandr/slam/hector_slam.h and
-//             the README) plus base_frame (base_link), map_frame (map), odom_frame (odom), world_frame (world),
-//             scan_topic (scan), pub_map_odom_transform (true), pub_world_map_transform (true),
-//             use_tf_scan_transformation (true), use_tf_pose_start_estimate (false), scan_subscriber_queue_size (5),
-//             output_timing (false), advertise_map_service (true), map_pub_period (2.0 s), laser_z_min_value
-//             (-1.0 m), laser_z_max_value (1.0 m), tf_timeout (0.2 s), initial_pose ([x, y, yaw] in world, or
-//             {x, y, yaw}).
+// Its topics, services, tf and parameters: docs/ros_api.md#slam_node; behaviour: docs/slam.md.
 #ifndef ALANDR_NODES_SLAM_NODE_H
 #define ALANDR_NODES_SLAM_NODE_H
 

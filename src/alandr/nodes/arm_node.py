@@ -1,21 +1,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """arm_node: the actionlib server ``arm`` (alandr/Arm.action) around alandr.arm.sequence.ArmSequencer.
 
-Goals (Arm.action ``type``): JOINTS (``joints``), POSE (``pose``, any tf frame, IK), LOOK (camera above
-``point``), SURVEY (camera ~survey_height above the arm base, looking obliquely at ``point``), PICK (the block
-expected at ``point``), PLACE (put the held block down on ``point``), RELEASE (the
-release configuration, then release). ``point``/``pose`` in any tf frame (empty = base_link). The result says
-why a goal failed: ``reason`` = unreachable | no blob | suction not confirmed | timeout | invalid goal | preempted.
-An unreachable block or place point is refused before any motion.
-
-Subscribes: joint_states (sensor_msgs/JointState), suction/state (std_msgs/Bool)
-Publishes:  arm/command (trajectory_msgs/JointTrajectory; header stamp 0 = start on receipt)
-Calls:      suction/enable (std_srvs/SetBool), blob/locate (alandr/LocateBlob, with the top-face plane from FK)
-tf:         goal frames -> base_link / ur3_base_link (static, from robot_state_publisher)
-Parameters (private; defaults in alandr.arm.sequence.SequenceParams and ArmNodeParams below):
-  ~timeout 60 (s, sim), ~settle_timeout 2.0 (s), ~settle_tolerance 0.002 (rad), ~locate_timeout 5.0 (s, wall),
-  ~dt, ~speed_scale, ~descend_speed_scale, ~press, ~suction_timeout, ~place_clearance, ~place_approach, ~lift,
-  ~survey_radius 0.2 (m), ~survey_height 0.4 (m above the UR3 base)
+Goals JOINTS, POSE, LOOK, SURVEY, PICK, PLACE and RELEASE; the result's ``reason`` says why a goal failed, and an
+unreachable block or place point is refused before any motion. Its topics, services, tf and parameters:
+docs/ros_api.md#arm_node; what the goals do: docs/arm.md.
 """
 import dataclasses
 import threading

@@ -1,34 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""bag_replay: the helper of launch/replay_slam.launch. Passes a bag's tf and scans on, without the transforms the
-replayed SLAM makes itself, and saves the map SLAM built when the bag has been played.
-
-Subscribes: ~tf_in (bag/tf), ~tf_static_in (bag/tf_static) (tf2_msgs/TFMessage), ~scan_in (bag/scan,
-  sensor_msgs/LaserScan), as rosbag play remaps them; slam_out_pose (geometry_msgs/PoseStamped), to know when SLAM
-  has caught up; /clock (the player's).
-Publishes: /tf (every transform except those whose parent or child is ~map_frame: the recorded SLAM's map -> odom and
-  world -> map), /tf_static (latched; every static transform seen so far except those, in one message), scan (each
-  scan once tf has been passed on up to its stamp and SLAM subscribes, so that SLAM never sees a scan before the
-  odometry of its time: slam_node would fall back to mapping without odometry), /clock after the player has ended
-  (continuing at real time from the bag's last time, so that SLAM's tf waits and timers expire).
-  With ~ground_truth: subscribes ground_truth (nav_msgs/Odometry, world; evaluation only), compared with
-  slam_out_pose.
-Services used: ~player_node/pause_playback (std_srvs/SetBool) to start the player (the launch starts it paused)
-  once the relay is subscribed to it; dynamic_map (nav_msgs/GetMap) once the player has come and gone.
-Writes: ~out_dir/~map_name.pgm + .yaml (map_saver format) and ~out_dir/~map_name.png (and, with ~ground_truth,
-  ~out_dir/~map_name_errors.json: the replayed SLAM pose against ground truth, alandr.figures.geometry
-  .localisation_errors, world = map); then shuts down (the launch marks the node required, so the launch ends).
-  ~status_file (when set): JSON {"status", "message", "scans_in_bag", "scans_integrated", "known_cells", "map"},
-  written however the node ends (`rosrun alandr replay_slam` reads it: roslaunch exits 0 whatever a node did).
-Exit status (alandr.mapping.bag_check): 0 the map was saved and SLAM integrated (published slam_out_pose for) at
-  least ~min_scan_fraction of the bag's scans; 1 the replay failed (too few scans integrated, a map with no known
-  cell, no map, no player); 2 the bag was refused before playing (~bag has no /scan messages, no tf odom_frame ->
-  base_frame or base_frame -> the scans' frame, no messages, unreadable or unindexed).
-Parameters: ~out_dir (required), ~bag ('': when set, checked before playing), ~status_file (''), ~map_name (map),
-  ~map_frame (map), ~odom_frame (odom), ~base_frame (base_link: also, a scan waits for a transform to it stamped at or
-  after the scan), ~min_scan_fraction (0.5), ~ground_truth (false), ~player_node (/replay_player),
-  ~player_timeout_s (60 s wall: the player must show up within it), ~catch_up_timeout_s (10 s wall: after the
-  player is gone, wait this long at most for slam_out_pose to reach the last scan's stamp), ~map_timeout_s (10 s
-  wall), ~max_held_scans (200: a scan is passed on anyway when this many wait for tf).
+"""bag_replay: the helper of launch/replay_slam.launch. Checks the bag, passes its tf and scans on without the
+transforms the replayed SLAM makes itself, and saves the map SLAM built when the bag has been played; exits 0 (map
+saved), 1 (the replay failed: too few scans integrated, no map) or 2 (the bag was refused before playing), the codes
+of alandr.mapping.bag_check. Its topics, services and parameters: docs/ros_api.md#bag_replay; docs/slam.md.
 """
 import collections
 import json

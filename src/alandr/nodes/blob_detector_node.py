@@ -1,24 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """blob_detector: the block's colour blob in the wrist camera, back-projected onto the plane of its top face
-(alandr.vision.blob.locate_blob, V-REP's blobTo3dPosition).
-
-Subscribes:
-  camera/image_raw (sensor_msgs/Image, bgr8 or rgb8): only while blob/point or blob/status has a subscriber or a
-                                   blob/locate request waits (the simulator renders only for subscribers)
-  camera/camera_info (sensor_msgs/CameraInfo: K, size)
-Publishes (only while someone subscribes; one message per image):
-  blob/point (geometry_msgs/PointStamped)  the largest blob's top-face centre, frame of the image
-                                           (camera_optical_frame), stamp of the image; only when found
-  blob/status (std_msgs/String)            "found" or why not ("no blob: ...", "tf: ...")
-Services:
-  blob/locate (alandr/LocateBlob)  waits for the next image taken at or after the request and answers found,
-                                   reason, point, centroid u v, area, touches_border; the plane may be given in the
-                                   request (camera optical frame), else it comes from tf as below
-Parameters:
-  ~block_color [0, 200, 0]   RGB of the block (the world file's block.color); HSV thresholds around its hue
-  ~hue_tolerance 15, ~min_saturation 100, ~min_value 50, ~min_area_px 20
-  ~plane_frame base_link, ~plane_height 0.05 (m)   the top face lies in the plane z = plane_height of plane_frame
-tf: looks up plane_frame -> camera frame at the image stamp (for blob/point and requests without a plane).
+(alandr.vision.blob.locate_blob, V-REP's blobTo3dPosition). Images are taken only while someone listens or a
+blob/locate request waits. Its topics, service, tf and parameters: docs/ros_api.md#blob_detector; docs/arm.md.
 """
 import threading
 

@@ -1,22 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""follower_node: the path follower (alandr.control: the report's PD law or pure pursuit) as an action server.
-
-Action server: follow_path (alandr/FollowPath, action/FollowPath.action)
-  goal: nav_msgs/Path (any tf frame, transformed once into ~global_frame) + optional final yaw
-  feedback: distance_remaining (m along the path), cross_track_error (m)
-  result: success, reason ('reached', 'preempted', 'empty path', 'no pose: ...', 'no progress ...: blocked by ...')
-Subscribes: scan (sensor_msgs/LaserScan) for the safety stop
-Publishes: cmd_vel (geometry_msgs/Twist) at ~control_rate_hz while a goal runs (zero when it ends)
-  driven_path (nav_msgs/Path, latched, ~global_frame): the robot's estimated poses every 0.05 m or 0.2 rad, sampled
-  at ~driven_path_rate_hz whether a goal runs or not (alandr.control.driven_path; a jump > 0.5 m starts anew)
-tf: the robot pose is the latest ~global_frame -> ~odom_frame (SLAM's correction, ~10 Hz) composed with the latest
-  ~odom_frame -> ~robot_frame (odometry, 50 Hz), so it does not lag to the last scan; never ground truth. The odom
-  pose also goes to the law (the PD's d(theta_e)/dt from the odometry's motion, not from SLAM's jumps).
-  ~robot_frame -> the scan's frame (laser pose, read once); the path's frame -> ~global_frame. A goal aborts with
-  'no pose: tf <parent> -> <child>: ...' when a link of ~global_frame <- ~robot_frame is lost: its publisher's /tf
-  connection dropped (killed), or no update for ~tf_stale_timeout_s (alandr.nodes.liveness).
-Parameters: config/follower.yaml (defaults: FollowerParams, FollowerNodeParams). ~controller selects 'pd' or
-  'pursuit'. With ~log_dir set, each goal writes <log_dir>/track_<controller>_<n>.csv (alandr.control.tracking_log).
+"""follower_node: the path follower (alandr.control: the report's PD law or pure pursuit) as the action server
+follow_path. The robot pose is the latest map -> odom composed with the latest odom -> base_link (never ground
+truth); a goal aborts when a link of that chain is lost (alandr.nodes.liveness). Its topics, action, tf and
+parameters: docs/ros_api.md#follower_node; the laws: docs/navigation.md.
 """
 import dataclasses
 import math

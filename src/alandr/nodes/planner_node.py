@@ -1,32 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""planner_node: the global planner (alandr.planning: inflated costmap, A*, docking) on the SLAM map.
-
-Subscribes:
-  map (nav_msgs/OccupancyGrid)               the map to plan on (SLAM's or map_server's)
-  move_base_simple/goal (geometry_msgs/PoseStamped)  rviz's 2D Nav Goal, any frame: plan, publish and (~follow)
-                                              send it to the follow_path action with the goal's yaw
-  keep_out (geometry_msgs/PolygonStamped)    an area plans keep the robot's radius clear of (any tf frame, taken
-                                              into ~global_frame on arrival; fewer than 3 points clear it). A start
-                                              inside it is planned from without it (warning). task_node sets the
-                                              block region while the camera has not found the block.
-Publishes:
-  plan (nav_msgs/Path, ~global_frame, latched)   the last plan
-  ~costmap (nav_msgs/OccupancyGrid, latched)      the inflated costmap (100 occupied, 99 inflated, 1..98 cost)
-Services:
-  make_plan (nav_msgs/GetPlan)          start with an empty frame_id = the robot's tf pose; goal in any tf frame;
-                                        tolerance > 0 overrides ~goal_tolerance_m. A refused request is a service
-                                        error whose text starts with the reason: goal_in_obstacle, goal_in_unknown,
-                                        goal_outside_map, start_in_obstacle, start_outside_map, unreachable, no_map
-  make_docking_plan (nav_msgs/GetPlan)  the same with a footprint-checked straight final stretch (docking.py); the
-                                        goal's orientation is the final yaw (checked as a turn in place)
-Action server: navigate (alandr/Navigate, action/Navigate.action): plan to the target (any frame; docking;
-  tolerance), follow it with follow_path, replan on map changes; feedback = the follower's; result = success and the
-  planner's or the follower's reason. A new goal (navigate or move_base_simple/goal) replaces the running one.
-Action client: follow_path (alandr/FollowPath). On a map update that puts newly occupied cells on the executing
-  path it replans from the robot's pose and sends the new path (~replan).
-tf: ~global_frame -> ~robot_frame (robot pose); goal frames (e.g. world) -> ~global_frame.
-Parameters: config/planner.yaml (defaults: CostmapParams, PlannerParams, DockingParams as ~docking_<name>,
-  PlannerNodeParams).
+"""planner_node: the global planner (alandr.planning: inflated costmap, A*, docking) on the SLAM map, with the
+make_plan / make_docking_plan services and the navigate action (plan, follow with follow_path, replan when the map
+puts new obstacles on the path). Its topics, services, actions, tf and parameters: docs/ros_api.md#planner_node;
+docs/navigation.md.
 """
 import dataclasses
 import math

@@ -1,12 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""route_driver: drives a fixed waypoint route for mapping runs (alandr.mapping.route_driver: turn, then drive).
-
-Publishes: cmd_vel (geometry_msgs/Twist) at ~rate_hz; ~done (std_msgs/Bool, latched) true when the route is finished.
-tf: ~frame -> ~base_frame (the SLAM pose, map -> odom -> base_link; never ground truth).
-Parameters: ~waypoints ([[x, y], ...] in ~frame, required), ~frame (map), ~base_frame (base_link), ~rate_hz (10),
-  ~start_delay (1.0 s of ROS time before moving, so SLAM has its first map), ~exit_when_done (false), and every
-  RouteDriverParams field (max_linear 0.25 m/s, min_linear 0.05, k_lin 0.8, max_angular 0.8 rad/s, k_turn 1.5,
-  k_heading 1.0, turn_tolerance 0.15 rad, goal_tolerance 0.08 m).
+"""route_driver: drives a fixed waypoint route for mapping runs (alandr.mapping.route_driver: turn, then drive) on
+the SLAM pose, never ground truth. Its topics, tf and parameters: docs/ros_api.md#route_driver.
 """
 import dataclasses
 

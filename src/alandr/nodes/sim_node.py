@@ -1,32 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""sim_node: the ODE simulator (alandr.sim.simulator) as a ROS node; it owns sim time.
-
-Publishes (stamped with the sim time at which each was taken):
-  /clock (rosgraph_msgs/Clock)       ~clock_rate Hz of sim time and with every other message; use_sim_time everywhere
-  scan (sensor_msgs/LaserScan)       frame laser, ~lidar_rate Hz, REP-117 (+inf = no return)
-  odom (nav_msgs/Odometry)           frame odom, child base_link, twist in base_link, ~odom_rate Hz
-  tf odom -> base_link               with every odom
-  joint_states (sensor_msgs/JointState)  wheels + the six UR3 joints, ~odom_rate Hz
-  ground_truth (nav_msgs/Odometry)   frame world, child base_link: EVALUATION ONLY, never on tf
-  sim/block_pose (geometry_msgs/PoseStamped)  block centre in world, ~lidar_rate Hz: evaluation only
-  sim/start_pose (geometry_msgs/PoseStamped, latched)  the robot's start pose in world (updated by sim/reset)
-  sim/collisions (std_msgs/UInt32)   contact points robot <-> anything but the floor, summed since start
-  suction/state (std_msgs/Bool)      the suction sensor (True while the cup holds the block), ~odom_rate Hz
-  camera/image_raw (sensor_msgs/Image, bgr8), camera/camera_info (sensor_msgs/CameraInfo)
-                                     frame camera_optical_frame, ~camera_rate Hz; the image is rendered only
-                                     while camera/image_raw has a subscriber (camera_info alone is cheap)
-Subscribes:
-  cmd_vel (geometry_msgs/Twist)      linear.x, angular.z; NaN/inf ignored with a throttled warning;
-                                     no command for ~cmd_timeout s of sim time stops the wheels
-  arm/command (trajectory_msgs/JointTrajectory)  set-points for the UR3 joint servos (stamp 0 = start now)
-Services:
-  suction/enable (std_srvs/SetBool)  vacuum on/off (off releases a held block)
-  sim/set_block_pose (alandr/SetBlockPose)  put the block at rest somewhere (evaluation and tests only)
-  sim/reset (alandr/ResetSim)        seed in; robot and block poses out (zeroes odometry and sim/collisions)
-  sim/set_robot_pose (alandr/SetRobotPose)  teleport base_link (world frame)
-  sim/get_block_pose (alandr/GetBlockPose)  evaluation only
-Parameters (private; defaults in alandr.sim.simulator.SimParams, config/sim.yaml sets them): see FLAT_PARAMS and
-the README (Simulator). ~duration > 0 makes the node exit 0 after that many sim seconds.
+"""sim_node: the ODE simulator (alandr.sim.simulator) as a ROS node; it owns sim time (/clock) and publishes the
+lidar, odometry, joint states, camera and suction sensor, and the evaluation-only ground truth (never on tf).
+Topic commands are applied in the main loop between steps. Parameters: defaults in alandr.sim.simulator.SimParams
+under the names of alandr.sim.simulator.FLAT_PARAMS, set by config/sim.yaml; ~duration > 0 makes the node exit 0
+after that many sim seconds.
+Its topics, services and parameters: docs/ros_api.md#sim_node; docs/simulator.md.
 """
 import math
 import queue

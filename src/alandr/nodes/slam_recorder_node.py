@@ -1,16 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """slam_recorder: records a mapping run; writes <~out_dir>/map.png, trajectory.png, trajectory.csv and the map in
-map_server format (<~map_dir>/<~map_name>.yaml + .pgm, as map_saver writes it).
-
-Subscribes: ground_truth (nav_msgs/Odometry, world; evaluation only), ~done_topic (std_msgs/Bool, default
-  route_driver/done): when true (or at shutdown) the files are written; with ~exit_when_written (true) the node exits.
-Publishes: ~map_saved (std_msgs/String, latched): the YAML path once the map file is written.
-tf: world -> ~base_frame (the SLAM pose through world -> map -> odom -> base_link) at each sampled ground-truth stamp.
-Service used: dynamic_map (nav_msgs/GetMap), every 10 s and at the end (the last one is written when SLAM is gone).
-Parameters: ~out_dir (required), ~world_frame (world), ~base_frame (base_link), ~sample_period (0.2 s),
-  ~world (world file; names the map and is used for the logged map quality), ~map_dir ('' = no map file),
-  ~map_name ('' = the world's `name`), ~map_crop_margin (5 cells of margin around the known cells; < 0: the whole
-  SLAM grid), ~map_occupied / ~map_free (65 / 25 %, map_saver's --occ / --free).
+map_server format (as map_saver writes it) when the route is done or at shutdown. Its topics, service and
+parameters: docs/ros_api.md#slam_recorder.
 """
 import math
 import os

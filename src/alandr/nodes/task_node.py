@@ -1,27 +1,12 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""task_node: the delivery mission (alandr.task.delivery) over ROS, as the actionlib server `deliver`.
-
-  action deliver (alandr/Deliver, server)   goal: world file (empty = ~world); feedback: state, elapsed (sim s)
-  action navigate (alandr/Navigate, client) drive to approach poses (docking) and turn in place
-  action arm (alandr/Arm, client)           PICK, LOOK, PLACE
-  srv blob/locate (alandr/LocateBlob)       search for the block after LOOK goals
-  sub map (nav_msgs/OccupancyGrid)          coverage and the footprint check of approach poses
-  sub suction/state (std_msgs/Bool)         holding(); its publisher gone = a fault (below)
-  pub task/state (std_msgs/String, latched) the current state ("Done", "Failed: <reason>" at the end)
-  pub task/markers (visualization_msgs/MarkerArray) the state as text over the robot, the target and approach pose
-  pub keep_out (geometry_msgs/PolygonStamped, latched, ~world_frame)  during SurveyBlock the block region grown by
-                                            ~keep_out_margin_m, for planner_node; an empty polygon afterwards
-  srv suction/enable (std_srvs/SetBool, client)  off at the start of every mission (when offered)
-tf: ~global_frame (map) <- ~world_frame (world) and <- ~robot_frame (base_link); never /ground_truth.
-Watchdog (alandr.nodes.task_ports.RosPorts.fault, polled every 0.2 s of every wait, in every state): the navigate or
-arm action server gone (its connections dropped, or no status for ~server_silence_s), the suction/state publisher
-gone, or a link of the tf chain ~global_frame <- ~robot_frame lost (its publisher's /tf connection dropped, or no
-update for ~tf_stale_timeout_s) ends the delivery in Failed with a reason naming it ("<state>: tf map -> odom: its
-publisher /slam_node went away ...", "<state>: arm: action server /arm went away (/arm_node disconnected)").
+"""task_node: the delivery mission (alandr.task.delivery) over ROS, as the actionlib server `deliver`; the ports
+the mission calls are alandr.nodes.task_ports.RosPorts, whose watchdog ends a delivery in Failed, with a reason
+naming it, when an action server, the suction publisher or a tf link of map <- base_link is lost.
 With ~auto_start the node runs one delivery at start-up, prints the result, judges it from ground truth
 (sim/get_block_pose, evaluation only) and exits. Otherwise it serves one goal after another; each starts afresh
 (see run_delivery). With ~result_file each delivery also writes a JSON record (see write_result_file); only then
 (or with ~auto_start) the evaluation topics sim/collisions, sim/start_pose and sim/get_block_pose are read.
+Its topics, actions, services, tf and parameters: docs/ros_api.md#task_node; the mission: docs/task.md.
 """
 import dataclasses
 import json
@@ -244,7 +229,7 @@ class TaskNode:
         return {'collisions': self.collisions, 'start_pose': self.start_pose, 'block': block}
 
     def write_result_file(self, result, verdict, wall_s, before, world_path=''):
-        """The JSON record of one delivery at ~result_file (keys documented in the README), written atomically."""
+        """The JSON record of one delivery at ~result_file (keys: docs/task.md), written atomically."""
         def pose(p):
             return None if p is None else {'x': p[0], 'y': p[1], 'yaw': p[2]}
         collisions = self.collisions

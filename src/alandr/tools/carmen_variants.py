@@ -12,8 +12,8 @@ run slam_bench on each, e.g.
 
     for f in OUT_DIR/*.log.gz; do rosrun alandr slam_bench --carmen $f | tail -1; done
 
-The figures of one configuration on two logs move by more than the differences between configurations (README,
-SLAM): compare configurations over such a family.
+The figures of one configuration on two logs move by more than the differences between configurations (docs/slam.md,
+sensitivity): compare configurations over such a family.
 """
 import argparse
 import gzip
