@@ -274,82 +274,111 @@ class IKSolver:
         the first batch; then the transit pose and random configurations, params.batch_size at a time, until
         params.max_attempts seeds have been tried. Among seeds converging at the same iteration the earliest wins.
         """
-        p = self.params
-        iterations = p.max_iterations if max_iterations is None else int(max_iterations)
+        iterations, T_d, q0 = self._checked_inputs(T_target, q_seed, max_iterations)
+        R_d, p_d = T_d[:3, :3], T_d[:3, 3]
+        far = self._out_of_reach(p_d)
+        if far:
+            return IKResult(False, q0, *self._errors(q0, R_d, p_d), 0, 0, far)
+        best = (math.inf, q0, math.inf, math.inf)
+        total = 0
+        tried = 0
+        for Q in self._batches(q0, extra_seeds, T_d):
+            result, best, total = self._solve_batch(Q, q0, R_d, p_d, iterations, tried, best, total)
+            if result is not None:
+                return result
+            tried += Q.shape[0]
+        _, q_best, err_p, err_w = best
+        return IKResult(False, q_best, err_p, err_w, total, tried,
+                        f'no convergence: {tried} seeds, at most {iterations} iterations each, '
+                        f'closest {err_p * 1000:.2f} mm / {err_w:.4f} rad')
+
+    def _checked_inputs(self, T_target, q_seed, max_iterations):
+        """(iterations per batch, T_target as a float array, q_seed within the limits); ValueError on bad input."""
+        iterations = self.params.max_iterations if max_iterations is None else int(max_iterations)
         if iterations < 1:
             raise ValueError(f'IK: max_iterations must be >= 1, got {max_iterations!r}')
         T_d = np.asarray(T_target, dtype=float)
         if T_d.shape != (4, 4) or not np.all(np.isfinite(T_d)):
             raise ValueError(f'IK: target must be a finite 4 x 4 transform, got {T_target!r}')
-        R_d, p_d = T_d[:3, :3], T_d[:3, 3]
         q0 = np.asarray(q_seed, dtype=float)
         if q0.shape != (self._n,) or not np.all(np.isfinite(q0)):
             raise ValueError(f'IK: seed must be {self._n} finite joint angles, got {q_seed!r}')
-        q0 = self._limit(q0)
-        far = self._out_of_reach(p_d)
-        if far:
-            return IKResult(False, q0, *self._errors(q0, R_d, p_d), 0, 0, far)
+        return iterations, T_d, self._limit(q0)
+
+    def _solve_batch(self, Q, q0, R_d, p_d, iterations, tried, best, total):
+        """Iterates the seeds Q (K, n), attempts tried + 1 .. tried + K, until one converges or all stall.
+
+        best = (score, q, |p_err|, |w_err|) is the closest configuration so far and total the iterations so far.
+        Returns (the converged IKResult or None, the updated best, the updated total).
+        """
+        p = self.params
         tol_p, tol_w = p.position_tolerance_m, p.orientation_tolerance_rad
         tol_p2, tol_w2 = tol_p * tol_p, tol_w * tol_w
+        K = Q.shape[0]
+        attempts = tried + 1 + np.arange(K)
+        max_step = p.max_step_rad * _step_scale(attempts, p.step_schedule)
+        stall_best = np.full(K, np.inf)
+        stall_count = np.zeros(K, dtype=int)
+        active = np.ones(K, dtype=bool)
+        e = self._buffer(K)[4]
+        for iteration in range(iterations + 1):
+            T, J = self.fk_jacobian_batch(Q)
+            err_p2, err_w2 = self._pose_errors(T, R_d, p_d, e)
+            done = (err_p2 <= tol_p2) & (err_w2 <= tol_w2)
+            if done.any() and (iteration > 0 or K == 1):
+                k = self._nearest_converged(Q, q0, done)
+                return (IKResult(True, Q[k].copy(), math.sqrt(err_p2[k]), math.sqrt(err_w2[k]), total,
+                                 int(attempts[k]), 'converged'), best, total)
+            err_p, err_w = np.sqrt(err_p2), np.sqrt(err_w2)
+            score = err_p / tol_p + err_w / tol_w
+            k = int(np.argmin(score))
+            if score[k] < best[0]:
+                best = (score[k], Q[k].copy(), float(err_p[k]), float(err_w[k]))
+            improved = score < 0.5 * stall_best
+            stall_best = np.where(improved, score, stall_best)
+            stall_count = np.where(improved, 0, stall_count + 1)
+            active &= stall_count < p.stall_iterations
+            if iteration == iterations or not active.any():
+                break
+            total += 1
+            Q = self._limit(Q + self._newton_step(J, e, err_p, err_w, max_step, active))
+        return None, best, total
+
+    def _pose_errors(self, T, R_d, p_d, e):
+        """Fills e (K, 6) with (w_err, p_err) of the poses T (K, 4, 4); returns the squares |p_err|^2, |w_err|^2."""
+        e_w = e[:, :3]
+        e_w[...] = self._rotation_errors(T[:, :3, :3], R_d)
+        e_p = e[:, 3:]
+        np.subtract(p_d, T[:, :3, 3], out=e_p)
+        sq = e * e
+        return sq[:, 3:].sum(axis=1), sq[:, :3].sum(axis=1)
+
+    def _nearest_converged(self, Q, q0, done):
+        """Index of the converged (done) row of Q nearest the caller's seed q0, wrapping joints measured the short way.
+
+        Several converge at once (the closed-form seeds, after one polishing step): the nearest keeps the arm on its
+        branch.
+        """
+        d = np.abs(Q - q0)
+        d = np.where(self._wraps, np.minimum(d, 2 * math.pi - d), d)
+        return int(np.argmin(np.where(done, (d * d).sum(axis=1), np.inf)))
+
+    def _newton_step(self, J, e, err_p, err_w, max_step, active):
+        """The step dq (K, n) for errors e (K, 6): damped least squares, cut to max_step, zero for stalled seeds."""
+        p = self.params
         w0 = p.manipulability_threshold
-        best = (math.inf, q0, math.inf, math.inf)
-        total = 0
-        tried = 0
-        for Q in self._batches(q0, extra_seeds, T_d):
-            K = Q.shape[0]
-            attempts = tried + 1 + np.arange(K)
-            max_step = p.max_step_rad * _step_scale(attempts, p.step_schedule)
-            stall_best = np.full(K, np.inf)
-            stall_count = np.zeros(K, dtype=int)
-            active = np.ones(K, dtype=bool)
-            e = self._buffer(K)[4]
-            for iteration in range(iterations + 1):
-                T, J = self.fk_jacobian_batch(Q)
-                e_w = e[:, :3]
-                e_w[...] = self._rotation_errors(T[:, :3, :3], R_d)
-                e_p = e[:, 3:]
-                np.subtract(p_d, T[:, :3, 3], out=e_p)
-                sq = e * e
-                err_w2 = sq[:, :3].sum(axis=1)
-                err_p2 = sq[:, 3:].sum(axis=1)
-                done = (err_p2 <= tol_p2) & (err_w2 <= tol_w2)
-                if done.any() and (iteration > 0 or K == 1):
-                    # several converged at once (the closed-form seeds, after one polishing step): the nearest
-                    # to the caller's seed, so the arm stays on its branch
-                    d = np.abs(Q - q0)
-                    d = np.where(self._wraps, np.minimum(d, 2 * math.pi - d), d)
-                    k = int(np.argmin(np.where(done, (d * d).sum(axis=1), np.inf)))
-                    return IKResult(True, Q[k].copy(), math.sqrt(err_p2[k]), math.sqrt(err_w2[k]), total,
-                                    int(attempts[k]), 'converged')
-                err_p, err_w = np.sqrt(err_p2), np.sqrt(err_w2)
-                score = err_p / tol_p + err_w / tol_w
-                k = int(np.argmin(score))
-                if score[k] < best[0]:
-                    best = (score[k], Q[k].copy(), float(err_p[k]), float(err_w[k]))
-                improved = score < 0.5 * stall_best
-                stall_best = np.where(improved, score, stall_best)
-                stall_count = np.where(improved, 0, stall_count + 1)
-                active &= stall_count < p.stall_iterations
-                if iteration == iterations or not active.any():
-                    break
-                total += 1
-                # damped least squares near singularities (Nakamura & Hanafusa 1986: lambda from the
-                # manipulability |det J|), fading with the error so the last steps are pure Newton
-                manipulability = np.abs(np.linalg.det(J))
-                A = J @ J.transpose(0, 2, 1)
-                if manipulability.min() < w0:
-                    lam2 = np.where(manipulability < w0, (p.damping * (1.0 - manipulability / w0)) ** 2, 0.0)
-                    lam2 *= np.minimum(1.0, (err_p + err_w) / p.damping_error_scale)
-                    A += lam2[:, None, None] * self._eye6
-                dq = (J.transpose(0, 2, 1) @ np.linalg.solve(A, e[:, :, None]))[..., 0]
-                norm = np.sqrt((dq * dq).sum(axis=1))
-                scale = np.where(active, np.minimum(1.0, max_step / np.maximum(norm, 1e-300)), 0.0)
-                Q = self._limit(Q + dq * scale[:, None])
-            tried += K
-        _, q_best, err_p, err_w = best
-        return IKResult(False, q_best, err_p, err_w, total, tried,
-                        f'no convergence: {tried} seeds, at most {iterations} iterations each, '
-                        f'closest {err_p * 1000:.2f} mm / {err_w:.4f} rad')
+        # damped least squares near singularities (Nakamura & Hanafusa 1986: lambda from the manipulability
+        # |det J|), fading with the error so the last steps are pure Newton
+        manipulability = np.abs(np.linalg.det(J))
+        A = J @ J.transpose(0, 2, 1)
+        if manipulability.min() < w0:
+            lam2 = np.where(manipulability < w0, (p.damping * (1.0 - manipulability / w0)) ** 2, 0.0)
+            lam2 *= np.minimum(1.0, (err_p + err_w) / p.damping_error_scale)
+            A += lam2[:, None, None] * self._eye6
+        dq = (J.transpose(0, 2, 1) @ np.linalg.solve(A, e[:, :, None]))[..., 0]
+        norm = np.sqrt((dq * dq).sum(axis=1))
+        scale = np.where(active, np.minimum(1.0, max_step / np.maximum(norm, 1e-300)), 0.0)
+        return dq * scale[:, None]
 
 
 def _ur_geometry(model):
