@@ -86,19 +86,174 @@ bool parseDouble(const std::string& text, double& out)
   return std::isfinite(out);
 }
 
-double numberField(const std::map<std::string, std::string>& kv, const std::string& key, const std::string& source)
+using KeyValues = std::map<std::string, std::string>;
+
+/// The flat "key: value" pairs of a map_server YAML text, values trimmed but still quoted. Throws MapFileError on an
+/// indented line, a line without a key and a key that appears twice.
+KeyValues readKeyValues(const std::string& text, const std::string& source)
+{
+  KeyValues kv;
+  std::istringstream in(text);
+  std::string raw;
+  int line_no = 0;
+  while (std::getline(in, raw))
+  {
+    ++line_no;
+    const std::string line = trim(stripComment(raw));
+    if (line.empty() || line == "---" || line == "...")
+    {
+      continue;
+    }
+    if (std::isspace(static_cast<unsigned char>(raw[0])))
+    {
+      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
+                         ": nested or indented entries are not part of the map_server format: '" + line + "'");
+    }
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos || colon == 0)
+    {
+      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
+                         ": expected 'key: value', got '" + line + "'");
+    }
+    const std::string key = unquote(trim(line.substr(0, colon)));
+    const std::string value = trim(line.substr(colon + 1));
+    if (kv.count(key))
+    {
+      throw MapFileError(fieldError(source, key, "appears twice (line " + std::to_string(line_no) + ")"));
+    }
+    kv[key] = value;
+  }
+  return kv;
+}
+
+const std::string& requiredField(const KeyValues& kv, const std::string& key, const std::string& source)
 {
   auto it = kv.find(key);
   if (it == kv.end())
   {
     throw MapFileError("map file '" + source + "': missing field '" + key + "'");
   }
+  return it->second;
+}
+
+double numberField(const KeyValues& kv, const std::string& key, const std::string& source)
+{
+  const std::string& text = requiredField(kv, key, source);
   double v;
-  if (!parseDouble(unquote(it->second), v))
+  if (!parseDouble(unquote(text), v))
   {
-    throw MapFileError(fieldError(source, key, "expected a number, got '" + it->second + "'"));
+    throw MapFileError(fieldError(source, key, "expected a number, got '" + text + "'"));
   }
   return v;
+}
+
+std::string imageField(const KeyValues& kv, const std::string& source)
+{
+  const std::string image = unquote(requiredField(kv, "image", source));
+  if (image.empty())
+  {
+    throw MapFileError(fieldError(source, "image", "is empty"));
+  }
+  return image;
+}
+
+double resolutionField(const KeyValues& kv, const std::string& source)
+{
+  const double resolution = numberField(kv, "resolution", source);
+  if (!(resolution >= MIN_RESOLUTION && resolution <= MAX_RESOLUTION))
+  {
+    throw MapFileError(fieldError(
+        source, "resolution", "expected a number in [0.0001, 100] (m per cell), got '" + kv.at("resolution") + "'"));
+  }
+  return resolution;
+}
+
+/// "[x, y, yaw]": exactly three numbers.
+Pose2D originField(const KeyValues& kv, const std::string& source)
+{
+  const std::string& v = requiredField(kv, "origin", source);
+  if (v.size() < 2 || v.front() != '[' || v.back() != ']')
+  {
+    throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw], got '" + v + "'"));
+  }
+  std::vector<double> numbers;
+  std::istringstream items(v.substr(1, v.size() - 2));
+  std::string item;
+  while (std::getline(items, item, ','))
+  {
+    double d;
+    if (!parseDouble(item, d))
+    {
+      throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw] numbers, got '" + v + "'"));
+    }
+    numbers.push_back(d);
+  }
+  if (numbers.size() != 3)
+  {
+    throw MapFileError(fieldError(
+        source, "origin", "expected 3 numbers [x, y, yaw], got " + std::to_string(numbers.size()) + " in '" + v + "'"));
+  }
+  return Pose2D(numbers[0], numbers[1], numbers[2]);
+}
+
+bool negateField(const KeyValues& kv, const std::string& source)
+{
+  const std::string& text = requiredField(kv, "negate", source);
+  const std::string v = unquote(text);
+  if (v == "0" || v == "false" || v == "False")
+  {
+    return false;
+  }
+  if (v == "1" || v == "true" || v == "True")
+  {
+    return true;
+  }
+  throw MapFileError(fieldError(source, "negate", "expected 0 or 1, got '" + text + "'"));
+}
+
+/// 0 <= free_thresh < occupied_thresh <= 1; the messages quote the values as written in kv.
+void checkThresholds(const MapMetadata& meta, const KeyValues& kv, const std::string& source)
+{
+  if (meta.occupied_thresh < 0.0 || meta.occupied_thresh > 1.0)
+  {
+    throw MapFileError(
+        fieldError(source, "occupied_thresh", "expected a value in [0, 1], got '" + kv.at("occupied_thresh") + "'"));
+  }
+  if (meta.free_thresh < 0.0 || meta.free_thresh > 1.0)
+  {
+    throw MapFileError(
+        fieldError(source, "free_thresh", "expected a value in [0, 1], got '" + kv.at("free_thresh") + "'"));
+  }
+  if (meta.free_thresh >= meta.occupied_thresh)
+  {
+    throw MapFileError(
+        fieldError(source, "free_thresh",
+                   "must be below occupied_thresh (" + kv.at("free_thresh") + " >= " + kv.at("occupied_thresh") + ")"));
+  }
+}
+
+/// The optional mode field; `fallback` when it is absent.
+MapMode modeField(const KeyValues& kv, const std::string& source, MapMode fallback)
+{
+  auto mode = kv.find("mode");
+  if (mode == kv.end())
+  {
+    return fallback;
+  }
+  const std::string v = unquote(mode->second);
+  if (v == "trinary")
+  {
+    return MapMode::TRINARY;
+  }
+  if (v == "scale")
+  {
+    return MapMode::SCALE;
+  }
+  if (v == "raw")
+  {
+    return MapMode::RAW;
+  }
+  throw MapFileError(fieldError(source, "mode", "expected trinary, scale or raw, got '" + mode->second + "'"));
 }
 
 std::string dirName(const std::string& path)
@@ -168,151 +323,17 @@ int pgmInt(const std::string& data, size_t& pos, const std::string& path, const 
 
 MapMetadata parseMapYaml(const std::string& text, const std::string& source)
 {
-  std::map<std::string, std::string> kv;
-  std::istringstream in(text);
-  std::string raw;
-  int line_no = 0;
-  while (std::getline(in, raw))
-  {
-    ++line_no;
-    const std::string line = trim(stripComment(raw));
-    if (line.empty() || line == "---" || line == "...")
-    {
-      continue;
-    }
-    if (std::isspace(static_cast<unsigned char>(raw[0])))
-    {
-      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
-                         ": nested or indented entries are not part of the map_server format: '" + line + "'");
-    }
-    const size_t colon = line.find(':');
-    if (colon == std::string::npos || colon == 0)
-    {
-      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
-                         ": expected 'key: value', got '" + line + "'");
-    }
-    const std::string key = unquote(trim(line.substr(0, colon)));
-    const std::string value = trim(line.substr(colon + 1));
-    if (kv.count(key))
-    {
-      throw MapFileError(fieldError(source, key, "appears twice (line " + std::to_string(line_no) + ")"));
-    }
-    kv[key] = value;
-  }
-
+  const KeyValues kv = readKeyValues(text, source);
   MapMetadata meta;
-  auto image = kv.find("image");
-  if (image == kv.end())
-  {
-    throw MapFileError("map file '" + source + "': missing field 'image'");
-  }
-  meta.image = unquote(image->second);
-  if (meta.image.empty())
-  {
-    throw MapFileError(fieldError(source, "image", "is empty"));
-  }
+  meta.image = imageField(kv, source);
   meta.image_path = meta.image.front() == '/' ? meta.image : dirName(source) + meta.image;
-
-  meta.resolution = numberField(kv, "resolution", source);
-  if (!(meta.resolution >= MIN_RESOLUTION && meta.resolution <= MAX_RESOLUTION))
-  {
-    throw MapFileError(fieldError(source, "resolution",
-                                  "expected a number in [0.0001, 100] (m per cell), got '" + kv["resolution"] + "'"));
-  }
-
-  auto origin = kv.find("origin");
-  if (origin == kv.end())
-  {
-    throw MapFileError("map file '" + source + "': missing field 'origin'");
-  }
-  {
-    const std::string v = origin->second;
-    if (v.size() < 2 || v.front() != '[' || v.back() != ']')
-    {
-      throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw], got '" + v + "'"));
-    }
-    std::vector<double> numbers;
-    std::istringstream items(v.substr(1, v.size() - 2));
-    std::string item;
-    while (std::getline(items, item, ','))
-    {
-      double d;
-      if (!parseDouble(item, d))
-      {
-        throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw] numbers, got '" + v + "'"));
-      }
-      numbers.push_back(d);
-    }
-    if (numbers.size() != 3)
-    {
-      throw MapFileError(
-          fieldError(source, "origin",
-                     "expected 3 numbers [x, y, yaw], got " + std::to_string(numbers.size()) + " in '" + v + "'"));
-    }
-    meta.origin = Pose2D(numbers[0], numbers[1], numbers[2]);
-  }
-
-  auto negate = kv.find("negate");
-  if (negate == kv.end())
-  {
-    throw MapFileError("map file '" + source + "': missing field 'negate'");
-  }
-  {
-    const std::string v = unquote(negate->second);
-    if (v == "0" || v == "false" || v == "False")
-    {
-      meta.negate = false;
-    }
-    else if (v == "1" || v == "true" || v == "True")
-    {
-      meta.negate = true;
-    }
-    else
-    {
-      throw MapFileError(fieldError(source, "negate", "expected 0 or 1, got '" + negate->second + "'"));
-    }
-  }
-
+  meta.resolution = resolutionField(kv, source);
+  meta.origin = originField(kv, source);
+  meta.negate = negateField(kv, source);
   meta.occupied_thresh = numberField(kv, "occupied_thresh", source);
   meta.free_thresh = numberField(kv, "free_thresh", source);
-  if (meta.occupied_thresh < 0.0 || meta.occupied_thresh > 1.0)
-  {
-    throw MapFileError(
-        fieldError(source, "occupied_thresh", "expected a value in [0, 1], got '" + kv["occupied_thresh"] + "'"));
-  }
-  if (meta.free_thresh < 0.0 || meta.free_thresh > 1.0)
-  {
-    throw MapFileError(
-        fieldError(source, "free_thresh", "expected a value in [0, 1], got '" + kv["free_thresh"] + "'"));
-  }
-  if (meta.free_thresh >= meta.occupied_thresh)
-  {
-    throw MapFileError(
-        fieldError(source, "free_thresh",
-                   "must be below occupied_thresh (" + kv["free_thresh"] + " >= " + kv["occupied_thresh"] + ")"));
-  }
-
-  auto mode = kv.find("mode");
-  if (mode != kv.end())
-  {
-    const std::string v = unquote(mode->second);
-    if (v == "trinary")
-    {
-      meta.mode = MapMode::TRINARY;
-    }
-    else if (v == "scale")
-    {
-      meta.mode = MapMode::SCALE;
-    }
-    else if (v == "raw")
-    {
-      meta.mode = MapMode::RAW;
-    }
-    else
-    {
-      throw MapFileError(fieldError(source, "mode", "expected trinary, scale or raw, got '" + mode->second + "'"));
-    }
-  }
+  checkThresholds(meta, kv, source);
+  meta.mode = modeField(kv, source, meta.mode);
   return meta;
 }
 
