@@ -319,6 +319,131 @@ int pgmInt(const std::string& data, size_t& pos, const std::string& path, const 
   }
   return std::stoi(token);
 }
+
+/// What a PGM header says, and where its pixels start.
+struct PgmHeader
+{
+  bool binary = true;  ///< P5 (false: P2, ASCII)
+  int width = 0;
+  int height = 0;
+  int maxval = 0;
+  size_t count = 0;      ///< width * height
+  size_t pixels_at = 0;  ///< offset just past the maxval token
+};
+
+/// Reads and checks the magic number, width, height and maxval; refuses an image of more than MAX_MAP_CELLS cells.
+PgmHeader readPgmHeader(const std::string& data, const std::string& path)
+{
+  if (data.size() < 2 || data[0] != 'P' || (data[1] != '5' && data[1] != '2'))
+  {
+    throw MapFileError("image file '" + path + "': not a PGM (expected magic P5 or P2, got '" + data.substr(0, 2) +
+                       "')");
+  }
+  PgmHeader h;
+  h.binary = data[1] == '5';
+  size_t pos = 2;
+  h.width = pgmInt(data, pos, path, "width");
+  h.height = pgmInt(data, pos, path, "height");
+  h.maxval = pgmInt(data, pos, path, "maxval");
+  if (h.width <= 0 || h.height <= 0)
+  {
+    throw MapFileError("image file '" + path + "': empty image (" + std::to_string(h.width) + " x " +
+                       std::to_string(h.height) + ")");
+  }
+  if (h.maxval <= 0 || h.maxval > 65535)
+  {
+    throw MapFileError("image file '" + path + "': maxval " + std::to_string(h.maxval) + " outside 1..65535");
+  }
+  h.count = static_cast<size_t>(h.width) * static_cast<size_t>(h.height);
+  if (h.count > MAX_MAP_CELLS)
+  {
+    throw MapFileError("image file '" + path + "': " + std::to_string(h.width) + " x " + std::to_string(h.height) +
+                       " = " + std::to_string(h.count) + " cells, more than the limit of " +
+                       std::to_string(MAX_MAP_CELLS) + " (2^28)");
+  }
+  h.pixels_at = pos;
+  return h;
+}
+
+/// A pixel value 0..maxval as 0..255 (rounded).
+uint8_t scalePixel(int v, int maxval)
+{
+  return maxval == 255 ? static_cast<uint8_t>(v) : static_cast<uint8_t>((v * 255 + maxval / 2) / maxval);
+}
+
+/// The P5 raster: one byte per pixel, two (big-endian) when maxval > 255.
+std::vector<uint8_t> binaryPixels(const std::string& data, const PgmHeader& h, const std::string& path)
+{
+  size_t pos = h.pixels_at;
+  // Exactly one whitespace byte separates maxval from the raster.
+  if (pos >= data.size() || !std::isspace(static_cast<unsigned char>(data[pos])))
+  {
+    throw MapFileError("image file '" + path + "': truncated: no pixel data after the header");
+  }
+  ++pos;
+  const size_t bytes_per_pixel = h.maxval > 255 ? 2 : 1;
+  const size_t need = h.count * bytes_per_pixel;
+  if (data.size() - pos < need)
+  {
+    throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(need) +
+                       " bytes, got " + std::to_string(data.size() - pos));
+  }
+  std::vector<uint8_t> pixels(h.count);  // only now: the file holds them
+  for (size_t i = 0; i < h.count; ++i)
+  {
+    int v;
+    if (bytes_per_pixel == 1)
+    {
+      v = static_cast<unsigned char>(data[pos + i]);
+    }
+    else
+    {
+      v = (static_cast<unsigned char>(data[pos + 2 * i]) << 8) | static_cast<unsigned char>(data[pos + 2 * i + 1]);
+    }
+    if (v > h.maxval)
+    {
+      throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + std::to_string(v) +
+                         " exceeds maxval " + std::to_string(h.maxval));
+    }
+    pixels[i] = scalePixel(v, h.maxval);
+  }
+  return pixels;
+}
+
+/// The P2 raster: whitespace-separated decimal values.
+std::vector<uint8_t> asciiPixels(const std::string& data, const PgmHeader& h, const std::string& path)
+{
+  size_t pos = h.pixels_at;
+  std::vector<uint8_t> pixels;
+  // Grows with the values the file holds (each takes 2 bytes but the last), never to what the header claims.
+  pixels.reserve(std::min(h.count, (data.size() - pos) / 2 + 1));
+  for (size_t i = 0; i < h.count; ++i)
+  {
+    std::string token;
+    if (!pgmToken(data, pos, token))
+    {
+      throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(h.count) +
+                         " values, got " + std::to_string(i));
+    }
+    int v = -1;
+    if (token.size() <= 6 && token.find_first_not_of("0123456789") == std::string::npos)
+    {
+      v = std::stoi(token);
+    }
+    if (v < 0)
+    {
+      throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value '" + token +
+                         "' is not a number in 0.." + std::to_string(h.maxval));
+    }
+    if (v > h.maxval)
+    {
+      throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + token +
+                         " exceeds maxval " + std::to_string(h.maxval));
+    }
+    pixels.push_back(scalePixel(v, h.maxval));
+  }
+  return pixels;
+}
 }  // namespace
 
 MapMetadata parseMapYaml(const std::string& text, const std::string& source)
@@ -359,99 +484,11 @@ GrayImage readPgm(const std::string& path)
   std::ostringstream ss;
   ss << f.rdbuf();
   const std::string data = ss.str();
-  if (data.size() < 2 || data[0] != 'P' || (data[1] != '5' && data[1] != '2'))
-  {
-    throw MapFileError("image file '" + path + "': not a PGM (expected magic P5 or P2, got '" + data.substr(0, 2) +
-                       "')");
-  }
-  const bool binary = data[1] == '5';
-  size_t pos = 2;
+  const PgmHeader header = readPgmHeader(data, path);
   GrayImage img;
-  img.width = pgmInt(data, pos, path, "width");
-  img.height = pgmInt(data, pos, path, "height");
-  const int maxval = pgmInt(data, pos, path, "maxval");
-  if (img.width <= 0 || img.height <= 0)
-  {
-    throw MapFileError("image file '" + path + "': empty image (" + std::to_string(img.width) + " x " +
-                       std::to_string(img.height) + ")");
-  }
-  if (maxval <= 0 || maxval > 65535)
-  {
-    throw MapFileError("image file '" + path + "': maxval " + std::to_string(maxval) + " outside 1..65535");
-  }
-  const size_t count = static_cast<size_t>(img.width) * static_cast<size_t>(img.height);
-  if (count > MAX_MAP_CELLS)
-  {
-    throw MapFileError("image file '" + path + "': " + std::to_string(img.width) + " x " + std::to_string(img.height) +
-                       " = " + std::to_string(count) + " cells, more than the limit of " +
-                       std::to_string(MAX_MAP_CELLS) + " (2^28)");
-  }
-  auto scale = [maxval](int v) { return static_cast<uint8_t>((v * 255 + maxval / 2) / maxval); };
-  if (binary)
-  {
-    // Exactly one whitespace byte separates maxval from the raster.
-    if (pos >= data.size() || !std::isspace(static_cast<unsigned char>(data[pos])))
-    {
-      throw MapFileError("image file '" + path + "': truncated: no pixel data after the header");
-    }
-    ++pos;
-    const size_t bytes_per_pixel = maxval > 255 ? 2 : 1;
-    const size_t need = count * bytes_per_pixel;
-    if (data.size() - pos < need)
-    {
-      throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(need) +
-                         " bytes, got " + std::to_string(data.size() - pos));
-    }
-    img.pixels.resize(count);  // only now: the file holds them
-    for (size_t i = 0; i < count; ++i)
-    {
-      int v;
-      if (bytes_per_pixel == 1)
-      {
-        v = static_cast<unsigned char>(data[pos + i]);
-      }
-      else
-      {
-        v = (static_cast<unsigned char>(data[pos + 2 * i]) << 8) | static_cast<unsigned char>(data[pos + 2 * i + 1]);
-      }
-      if (v > maxval)
-      {
-        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + std::to_string(v) +
-                           " exceeds maxval " + std::to_string(maxval));
-      }
-      img.pixels[i] = maxval == 255 ? static_cast<uint8_t>(v) : scale(v);
-    }
-  }
-  else
-  {
-    // Grows with the values the file holds (each takes 2 bytes but the last), never to what the header claims.
-    img.pixels.reserve(std::min(count, (data.size() - pos) / 2 + 1));
-    for (size_t i = 0; i < count; ++i)
-    {
-      std::string token;
-      if (!pgmToken(data, pos, token))
-      {
-        throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(count) +
-                           " values, got " + std::to_string(i));
-      }
-      int v = -1;
-      if (token.size() <= 6 && token.find_first_not_of("0123456789") == std::string::npos)
-      {
-        v = std::stoi(token);
-      }
-      if (v < 0)
-      {
-        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value '" + token +
-                           "' is not a number in 0.." + std::to_string(maxval));
-      }
-      if (v > maxval)
-      {
-        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + token +
-                           " exceeds maxval " + std::to_string(maxval));
-      }
-      img.pixels.push_back(maxval == 255 ? static_cast<uint8_t>(v) : scale(v));
-    }
-  }
+  img.width = header.width;
+  img.height = header.height;
+  img.pixels = header.binary ? binaryPixels(data, header, path) : asciiPixels(data, header, path);
   return img;
 }
 
