@@ -179,60 +179,20 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
   const ros::Time stamp = scan->header.stamp;
   const double wall = ros::WallTime::now().toSec();
   const ros::Time now = ros::Time::now();
-  if (scan_clock_.classify(stamp, now) == ScanOrder::STALE)
+  if (isStale(stamp, now, wall))
   {
-    if (scan_warn_.ready(wall))
-    {
-      ROS_WARN_STREAM("slam_node: scan at " << stamp << " is not newer than the last processed scan ("
-                                            << scan_clock_.lastStamp()
-                                            << ") and the clock did not go back: stale, dropped");
-    }
     return;
   }
   Pose2D laser_in_base;
-  if (node_params_.use_tf_scan_transformation)
+  if (node_params_.use_tf_scan_transformation && !laserInBase(*scan, wall, laser_in_base))
   {
-    try
-    {
-      const auto t = tf_buffer_.lookupTransform(node_params_.base_frame, scan->header.frame_id, stamp,
-                                                ros::Duration(node_params_.tf_timeout));
-      const double z = t.transform.translation.z;
-      if (z < node_params_.laser_z_min_value || z > node_params_.laser_z_max_value)
-      {
-        if (scan_warn_.ready(wall))
-        {
-          ROS_WARN_STREAM("slam_node: laser frame " << scan->header.frame_id << " is at z = " << z
-                                                    << " m, outside [laser_z_min_value, laser_z_max_value] = ["
-                                                    << node_params_.laser_z_min_value << ", "
-                                                    << node_params_.laser_z_max_value << "]: scan ignored");
-        }
-        return;
-      }
-      laser_in_base = toPose2D(t.transform);
-    }
-    catch (const tf2::TransformException& e)
-    {
-      if (tf_warn_.ready(wall))
-      {
-        ROS_WARN_STREAM("slam_node: " << e.what() << ": scan dropped, waiting for tf");
-      }
-      return;
-    }
+    return;
   }
-  slam::FilteredScan f = slam::filterScan(toRawScan(*scan), laser_in_base, slam::scanFilterParams(slam_params_));
-  if (!f.ok || !f.warnings.empty())
+  slam::FilteredScan f = filteredScan(*scan, laser_in_base, wall);
+  if (!f.ok)
   {
-    if (scan_warn_.ready(wall))
-    {
-      ROS_WARN_STREAM("slam_node: scan on " << node_params_.scan_topic << " at " << stamp << ": "
-                                            << (f.ok ? f.warnings.front() : f.error + ": scan ignored"));
-    }
-    if (!f.ok)
-    {
-      return;
-    }
+    return;
   }
-
   if (start_from_tf_ && !startFromTf(stamp, wall))
   {
     return;
@@ -242,7 +202,73 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
   in.stamp = stamp.toSec();
   in.points_base = std::move(f.points_base);
   in.laser_in_base = laser_in_base;
-  std::string odom_child = node_params_.odom_frame;
+  const std::string odom_child = lookupOdometry(stamp, wall, in);
+  const slam::SlamUpdateResult r = updateSlam(in, wall);
+  T_odom_base_ = in.odom_pose;
+  have_odom_pose_ = in.has_odom;
+  publishPose(stamp, odom_child);
+  recordTiming(t_start, r.status);
+}
+
+bool SlamNode::isStale(const ros::Time& stamp, const ros::Time& now, double wall)
+{
+  if (scan_clock_.classify(stamp, now) != ScanOrder::STALE)
+  {
+    return false;
+  }
+  if (scan_warn_.ready(wall))
+  {
+    ROS_WARN_STREAM("slam_node: scan at " << stamp << " is not newer than the last processed scan ("
+                                          << scan_clock_.lastStamp()
+                                          << ") and the clock did not go back: stale, dropped");
+  }
+  return true;
+}
+
+bool SlamNode::laserInBase(const sensor_msgs::LaserScan& scan, double wall, Pose2D& out)
+{
+  try
+  {
+    const auto t = tf_buffer_.lookupTransform(node_params_.base_frame, scan.header.frame_id, scan.header.stamp,
+                                              ros::Duration(node_params_.tf_timeout));
+    const double z = t.transform.translation.z;
+    if (z < node_params_.laser_z_min_value || z > node_params_.laser_z_max_value)
+    {
+      if (scan_warn_.ready(wall))
+      {
+        ROS_WARN_STREAM("slam_node: laser frame " << scan.header.frame_id << " is at z = " << z
+                                                  << " m, outside [laser_z_min_value, laser_z_max_value] = ["
+                                                  << node_params_.laser_z_min_value << ", "
+                                                  << node_params_.laser_z_max_value << "]: scan ignored");
+      }
+      return false;
+    }
+    out = toPose2D(t.transform);
+    return true;
+  }
+  catch (const tf2::TransformException& e)
+  {
+    if (tf_warn_.ready(wall))
+    {
+      ROS_WARN_STREAM("slam_node: " << e.what() << ": scan dropped, waiting for tf");
+    }
+    return false;
+  }
+}
+
+slam::FilteredScan SlamNode::filteredScan(const sensor_msgs::LaserScan& scan, const Pose2D& laser_in_base, double wall)
+{
+  slam::FilteredScan f = slam::filterScan(toRawScan(scan), laser_in_base, slam::scanFilterParams(slam_params_));
+  if ((!f.ok || !f.warnings.empty()) && scan_warn_.ready(wall))
+  {
+    ROS_WARN_STREAM("slam_node: scan on " << node_params_.scan_topic << " at " << scan.header.stamp << ": "
+                                          << (f.ok ? f.warnings.front() : f.error + ": scan ignored"));
+  }
+  return f;
+}
+
+std::string SlamNode::lookupOdometry(const ros::Time& stamp, double wall, slam::ScanInput& in)
+{
   try
   {
     const auto t = tf_buffer_.lookupTransform(node_params_.odom_frame, node_params_.base_frame, stamp,
@@ -250,34 +276,36 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
     in.has_odom = true;
     in.odom_pose = toPose2D(t.transform);
     odom_seen_ = true;
+    return node_params_.odom_frame;
   }
   catch (const tf2::TransformException& e)
   {
     if (!odom_seen_ && !tf_buffer_._frameExists(node_params_.odom_frame))
     {
-      odom_child = node_params_.base_frame;  // no odometry at all: publish map -> base_link
+      return node_params_.base_frame;  // no odometry at all: publish map -> base_link
     }
-    else
+    // Odometry exists but not at this stamp: use the latest one rather than no motion prior at all.
+    try
     {
-      // Odometry exists but not at this stamp: use the latest one rather than no motion prior at all.
-      try
-      {
-        const auto t = tf_buffer_.lookupTransform(node_params_.odom_frame, node_params_.base_frame, ros::Time(0));
-        in.has_odom = true;
-        in.odom_pose = toPose2D(t.transform);
-      }
-      catch (const tf2::TransformException&)
-      {
-      }
-      if (odom_warn_.ready(wall))
-      {
-        ROS_WARN_STREAM("slam_node: no odometry tf "
-                        << node_params_.odom_frame << " -> " << node_params_.base_frame << " at " << stamp << " ("
-                        << e.what() << "): " << (in.has_odom ? "using the latest" : "no motion prior"));
-      }
+      const auto t = tf_buffer_.lookupTransform(node_params_.odom_frame, node_params_.base_frame, ros::Time(0));
+      in.has_odom = true;
+      in.odom_pose = toPose2D(t.transform);
     }
+    catch (const tf2::TransformException&)
+    {
+    }
+    if (odom_warn_.ready(wall))
+    {
+      ROS_WARN_STREAM("slam_node: no odometry tf " << node_params_.odom_frame << " -> " << node_params_.base_frame
+                                                   << " at " << stamp << " (" << e.what()
+                                                   << "): " << (in.has_odom ? "using the latest" : "no motion prior"));
+    }
+    return node_params_.odom_frame;
   }
+}
 
+slam::SlamUpdateResult SlamNode::updateSlam(const slam::ScanInput& in, double wall)
+{
   slam::SlamUpdateResult r;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -301,16 +329,18 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
     }
   }
   have_map_ = have_map_ || r.map_updated;
-  T_odom_base_ = in.odom_pose;
-  have_odom_pose_ = in.has_odom;
-  publishPose(stamp, odom_child);
+  return r;
+}
+
+void SlamNode::recordTiming(const std::chrono::steady_clock::time_point& t_start, slam::UpdateStatus status)
+{
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   ++scans_;
   time_sum_ms_ += ms;
   if (node_params_.output_timing)
   {
     ROS_INFO("slam_node: scan %d: %.3f ms (mean %.3f ms), %s", scans_, ms, time_sum_ms_ / scans_,
-             slam::toString(r.status));
+             slam::toString(status));
   }
 }
 

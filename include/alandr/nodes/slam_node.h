@@ -23,6 +23,7 @@
 #ifndef ALANDR_NODES_SLAM_NODE_H
 #define ALANDR_NODES_SLAM_NODE_H
 
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -83,6 +84,20 @@ public:
 private:
   void readParams(ros::NodeHandle& pnh);
   void scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan);
+  // The steps of scanCallback, in its order; each one that drops the scan says why in a throttled warning.
+  /// True (drop the scan) when it is not newer than the last one taken and the clock did not go back.
+  bool isStale(const ros::Time& stamp, const ros::Time& now, double wall);
+  /// The laser frame in base_frame at the scan stamp; false (drop the scan) when tf has none or its z lies outside
+  /// [laser_z_min_value, laser_z_max_value].
+  bool laserInBase(const sensor_msgs::LaserScan& scan, double wall, Pose2D& out);
+  /// The scan's points in base_frame; not ok when the scan is unusable.
+  slam::FilteredScan filteredScan(const sensor_msgs::LaserScan& scan, const Pose2D& laser_in_base, double wall);
+  /// Fills the odometry prior of 'in' from tf (the latest odom_frame -> base_frame when there is none at 'stamp').
+  /// Returns the child frame of the map transform to publish: odom_frame, or base_frame when no odometry exists.
+  std::string lookupOdometry(const ros::Time& stamp, double wall, slam::ScanInput& in);
+  /// The core update and what its result asks of the node (logging; on a time jump, clearing tf).
+  slam::SlamUpdateResult updateSlam(const slam::ScanInput& in, double wall);
+  void recordTiming(const std::chrono::steady_clock::time_point& t_start, slam::UpdateStatus status);
   void scanDropped(const sensor_msgs::LaserScan::ConstPtr& scan, tf2_ros::filter_failure_reasons::FilterFailureReason);
   void publishMap(const ros::TimerEvent&);
   void fillMap(nav_msgs::OccupancyGrid& msg);
