@@ -86,19 +86,174 @@ bool parseDouble(const std::string& text, double& out)
   return std::isfinite(out);
 }
 
-double numberField(const std::map<std::string, std::string>& kv, const std::string& key, const std::string& source)
+using KeyValues = std::map<std::string, std::string>;
+
+/// The flat "key: value" pairs of a map_server YAML text, values trimmed but still quoted. Throws MapFileError on an
+/// indented line, a line without a key and a key that appears twice.
+KeyValues readKeyValues(const std::string& text, const std::string& source)
+{
+  KeyValues kv;
+  std::istringstream in(text);
+  std::string raw;
+  int line_no = 0;
+  while (std::getline(in, raw))
+  {
+    ++line_no;
+    const std::string line = trim(stripComment(raw));
+    if (line.empty() || line == "---" || line == "...")
+    {
+      continue;
+    }
+    if (std::isspace(static_cast<unsigned char>(raw[0])))
+    {
+      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
+                         ": nested or indented entries are not part of the map_server format: '" + line + "'");
+    }
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos || colon == 0)
+    {
+      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
+                         ": expected 'key: value', got '" + line + "'");
+    }
+    const std::string key = unquote(trim(line.substr(0, colon)));
+    const std::string value = trim(line.substr(colon + 1));
+    if (kv.count(key))
+    {
+      throw MapFileError(fieldError(source, key, "appears twice (line " + std::to_string(line_no) + ")"));
+    }
+    kv[key] = value;
+  }
+  return kv;
+}
+
+const std::string& requiredField(const KeyValues& kv, const std::string& key, const std::string& source)
 {
   auto it = kv.find(key);
   if (it == kv.end())
   {
     throw MapFileError("map file '" + source + "': missing field '" + key + "'");
   }
+  return it->second;
+}
+
+double numberField(const KeyValues& kv, const std::string& key, const std::string& source)
+{
+  const std::string& text = requiredField(kv, key, source);
   double v;
-  if (!parseDouble(unquote(it->second), v))
+  if (!parseDouble(unquote(text), v))
   {
-    throw MapFileError(fieldError(source, key, "expected a number, got '" + it->second + "'"));
+    throw MapFileError(fieldError(source, key, "expected a number, got '" + text + "'"));
   }
   return v;
+}
+
+std::string imageField(const KeyValues& kv, const std::string& source)
+{
+  const std::string image = unquote(requiredField(kv, "image", source));
+  if (image.empty())
+  {
+    throw MapFileError(fieldError(source, "image", "is empty"));
+  }
+  return image;
+}
+
+double resolutionField(const KeyValues& kv, const std::string& source)
+{
+  const double resolution = numberField(kv, "resolution", source);
+  if (!(resolution >= MIN_RESOLUTION && resolution <= MAX_RESOLUTION))
+  {
+    throw MapFileError(fieldError(
+        source, "resolution", "expected a number in [0.0001, 100] (m per cell), got '" + kv.at("resolution") + "'"));
+  }
+  return resolution;
+}
+
+/// "[x, y, yaw]": exactly three numbers.
+Pose2D originField(const KeyValues& kv, const std::string& source)
+{
+  const std::string& v = requiredField(kv, "origin", source);
+  if (v.size() < 2 || v.front() != '[' || v.back() != ']')
+  {
+    throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw], got '" + v + "'"));
+  }
+  std::vector<double> numbers;
+  std::istringstream items(v.substr(1, v.size() - 2));
+  std::string item;
+  while (std::getline(items, item, ','))
+  {
+    double d;
+    if (!parseDouble(item, d))
+    {
+      throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw] numbers, got '" + v + "'"));
+    }
+    numbers.push_back(d);
+  }
+  if (numbers.size() != 3)
+  {
+    throw MapFileError(fieldError(
+        source, "origin", "expected 3 numbers [x, y, yaw], got " + std::to_string(numbers.size()) + " in '" + v + "'"));
+  }
+  return Pose2D(numbers[0], numbers[1], numbers[2]);
+}
+
+bool negateField(const KeyValues& kv, const std::string& source)
+{
+  const std::string& text = requiredField(kv, "negate", source);
+  const std::string v = unquote(text);
+  if (v == "0" || v == "false" || v == "False")
+  {
+    return false;
+  }
+  if (v == "1" || v == "true" || v == "True")
+  {
+    return true;
+  }
+  throw MapFileError(fieldError(source, "negate", "expected 0 or 1, got '" + text + "'"));
+}
+
+/// 0 <= free_thresh < occupied_thresh <= 1; the messages quote the values as written in kv.
+void checkThresholds(const MapMetadata& meta, const KeyValues& kv, const std::string& source)
+{
+  if (meta.occupied_thresh < 0.0 || meta.occupied_thresh > 1.0)
+  {
+    throw MapFileError(
+        fieldError(source, "occupied_thresh", "expected a value in [0, 1], got '" + kv.at("occupied_thresh") + "'"));
+  }
+  if (meta.free_thresh < 0.0 || meta.free_thresh > 1.0)
+  {
+    throw MapFileError(
+        fieldError(source, "free_thresh", "expected a value in [0, 1], got '" + kv.at("free_thresh") + "'"));
+  }
+  if (meta.free_thresh >= meta.occupied_thresh)
+  {
+    throw MapFileError(
+        fieldError(source, "free_thresh",
+                   "must be below occupied_thresh (" + kv.at("free_thresh") + " >= " + kv.at("occupied_thresh") + ")"));
+  }
+}
+
+/// The optional mode field; `fallback` when it is absent.
+MapMode modeField(const KeyValues& kv, const std::string& source, MapMode fallback)
+{
+  auto mode = kv.find("mode");
+  if (mode == kv.end())
+  {
+    return fallback;
+  }
+  const std::string v = unquote(mode->second);
+  if (v == "trinary")
+  {
+    return MapMode::TRINARY;
+  }
+  if (v == "scale")
+  {
+    return MapMode::SCALE;
+  }
+  if (v == "raw")
+  {
+    return MapMode::RAW;
+  }
+  throw MapFileError(fieldError(source, "mode", "expected trinary, scale or raw, got '" + mode->second + "'"));
 }
 
 std::string dirName(const std::string& path)
@@ -164,155 +319,146 @@ int pgmInt(const std::string& data, size_t& pos, const std::string& path, const 
   }
   return std::stoi(token);
 }
+
+/// What a PGM header says, and where its pixels start.
+struct PgmHeader
+{
+  bool binary = true;  ///< P5 (false: P2, ASCII)
+  int width = 0;
+  int height = 0;
+  int maxval = 0;
+  size_t count = 0;      ///< width * height
+  size_t pixels_at = 0;  ///< offset just past the maxval token
+};
+
+/// Reads and checks the magic number, width, height and maxval; refuses an image of more than MAX_MAP_CELLS cells.
+PgmHeader readPgmHeader(const std::string& data, const std::string& path)
+{
+  if (data.size() < 2 || data[0] != 'P' || (data[1] != '5' && data[1] != '2'))
+  {
+    throw MapFileError("image file '" + path + "': not a PGM (expected magic P5 or P2, got '" + data.substr(0, 2) +
+                       "')");
+  }
+  PgmHeader h;
+  h.binary = data[1] == '5';
+  size_t pos = 2;
+  h.width = pgmInt(data, pos, path, "width");
+  h.height = pgmInt(data, pos, path, "height");
+  h.maxval = pgmInt(data, pos, path, "maxval");
+  if (h.width <= 0 || h.height <= 0)
+  {
+    throw MapFileError("image file '" + path + "': empty image (" + std::to_string(h.width) + " x " +
+                       std::to_string(h.height) + ")");
+  }
+  if (h.maxval <= 0 || h.maxval > 65535)
+  {
+    throw MapFileError("image file '" + path + "': maxval " + std::to_string(h.maxval) + " outside 1..65535");
+  }
+  h.count = static_cast<size_t>(h.width) * static_cast<size_t>(h.height);
+  if (h.count > MAX_MAP_CELLS)
+  {
+    throw MapFileError("image file '" + path + "': " + std::to_string(h.width) + " x " + std::to_string(h.height) +
+                       " = " + std::to_string(h.count) + " cells, more than the limit of " +
+                       std::to_string(MAX_MAP_CELLS) + " (2^28)");
+  }
+  h.pixels_at = pos;
+  return h;
+}
+
+/// A pixel value 0..maxval as 0..255 (rounded).
+uint8_t scalePixel(int v, int maxval)
+{
+  return maxval == 255 ? static_cast<uint8_t>(v) : static_cast<uint8_t>((v * 255 + maxval / 2) / maxval);
+}
+
+/// The P5 raster: one byte per pixel, two (big-endian) when maxval > 255.
+std::vector<uint8_t> binaryPixels(const std::string& data, const PgmHeader& h, const std::string& path)
+{
+  size_t pos = h.pixels_at;
+  // Exactly one whitespace byte separates maxval from the raster.
+  if (pos >= data.size() || !std::isspace(static_cast<unsigned char>(data[pos])))
+  {
+    throw MapFileError("image file '" + path + "': truncated: no pixel data after the header");
+  }
+  ++pos;
+  const size_t bytes_per_pixel = h.maxval > 255 ? 2 : 1;
+  const size_t need = h.count * bytes_per_pixel;
+  if (data.size() - pos < need)
+  {
+    throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(need) +
+                       " bytes, got " + std::to_string(data.size() - pos));
+  }
+  std::vector<uint8_t> pixels(h.count);  // only now: the file holds them
+  for (size_t i = 0; i < h.count; ++i)
+  {
+    int v;
+    if (bytes_per_pixel == 1)
+    {
+      v = static_cast<unsigned char>(data[pos + i]);
+    }
+    else
+    {
+      v = (static_cast<unsigned char>(data[pos + 2 * i]) << 8) | static_cast<unsigned char>(data[pos + 2 * i + 1]);
+    }
+    if (v > h.maxval)
+    {
+      throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + std::to_string(v) +
+                         " exceeds maxval " + std::to_string(h.maxval));
+    }
+    pixels[i] = scalePixel(v, h.maxval);
+  }
+  return pixels;
+}
+
+/// The P2 raster: whitespace-separated decimal values.
+std::vector<uint8_t> asciiPixels(const std::string& data, const PgmHeader& h, const std::string& path)
+{
+  size_t pos = h.pixels_at;
+  std::vector<uint8_t> pixels;
+  // Grows with the values the file holds (each takes 2 bytes but the last), never to what the header claims.
+  pixels.reserve(std::min(h.count, (data.size() - pos) / 2 + 1));
+  for (size_t i = 0; i < h.count; ++i)
+  {
+    std::string token;
+    if (!pgmToken(data, pos, token))
+    {
+      throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(h.count) +
+                         " values, got " + std::to_string(i));
+    }
+    int v = -1;
+    if (token.size() <= 6 && token.find_first_not_of("0123456789") == std::string::npos)
+    {
+      v = std::stoi(token);
+    }
+    if (v < 0)
+    {
+      throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value '" + token +
+                         "' is not a number in 0.." + std::to_string(h.maxval));
+    }
+    if (v > h.maxval)
+    {
+      throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + token +
+                         " exceeds maxval " + std::to_string(h.maxval));
+    }
+    pixels.push_back(scalePixel(v, h.maxval));
+  }
+  return pixels;
+}
 }  // namespace
 
 MapMetadata parseMapYaml(const std::string& text, const std::string& source)
 {
-  std::map<std::string, std::string> kv;
-  std::istringstream in(text);
-  std::string raw;
-  int line_no = 0;
-  while (std::getline(in, raw))
-  {
-    ++line_no;
-    const std::string line = trim(stripComment(raw));
-    if (line.empty() || line == "---" || line == "...")
-    {
-      continue;
-    }
-    if (std::isspace(static_cast<unsigned char>(raw[0])))
-    {
-      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
-                         ": nested or indented entries are not part of the map_server format: '" + line + "'");
-    }
-    const size_t colon = line.find(':');
-    if (colon == std::string::npos || colon == 0)
-    {
-      throw MapFileError("map file '" + source + "': line " + std::to_string(line_no) +
-                         ": expected 'key: value', got '" + line + "'");
-    }
-    const std::string key = unquote(trim(line.substr(0, colon)));
-    const std::string value = trim(line.substr(colon + 1));
-    if (kv.count(key))
-    {
-      throw MapFileError(fieldError(source, key, "appears twice (line " + std::to_string(line_no) + ")"));
-    }
-    kv[key] = value;
-  }
-
+  const KeyValues kv = readKeyValues(text, source);
   MapMetadata meta;
-  auto image = kv.find("image");
-  if (image == kv.end())
-  {
-    throw MapFileError("map file '" + source + "': missing field 'image'");
-  }
-  meta.image = unquote(image->second);
-  if (meta.image.empty())
-  {
-    throw MapFileError(fieldError(source, "image", "is empty"));
-  }
+  meta.image = imageField(kv, source);
   meta.image_path = meta.image.front() == '/' ? meta.image : dirName(source) + meta.image;
-
-  meta.resolution = numberField(kv, "resolution", source);
-  if (!(meta.resolution >= MIN_RESOLUTION && meta.resolution <= MAX_RESOLUTION))
-  {
-    throw MapFileError(fieldError(source, "resolution",
-                                  "expected a number in [0.0001, 100] (m per cell), got '" + kv["resolution"] + "'"));
-  }
-
-  auto origin = kv.find("origin");
-  if (origin == kv.end())
-  {
-    throw MapFileError("map file '" + source + "': missing field 'origin'");
-  }
-  {
-    const std::string v = origin->second;
-    if (v.size() < 2 || v.front() != '[' || v.back() != ']')
-    {
-      throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw], got '" + v + "'"));
-    }
-    std::vector<double> numbers;
-    std::istringstream items(v.substr(1, v.size() - 2));
-    std::string item;
-    while (std::getline(items, item, ','))
-    {
-      double d;
-      if (!parseDouble(item, d))
-      {
-        throw MapFileError(fieldError(source, "origin", "expected [x, y, yaw] numbers, got '" + v + "'"));
-      }
-      numbers.push_back(d);
-    }
-    if (numbers.size() != 3)
-    {
-      throw MapFileError(
-          fieldError(source, "origin",
-                     "expected 3 numbers [x, y, yaw], got " + std::to_string(numbers.size()) + " in '" + v + "'"));
-    }
-    meta.origin = Pose2D(numbers[0], numbers[1], numbers[2]);
-  }
-
-  auto negate = kv.find("negate");
-  if (negate == kv.end())
-  {
-    throw MapFileError("map file '" + source + "': missing field 'negate'");
-  }
-  {
-    const std::string v = unquote(negate->second);
-    if (v == "0" || v == "false" || v == "False")
-    {
-      meta.negate = false;
-    }
-    else if (v == "1" || v == "true" || v == "True")
-    {
-      meta.negate = true;
-    }
-    else
-    {
-      throw MapFileError(fieldError(source, "negate", "expected 0 or 1, got '" + negate->second + "'"));
-    }
-  }
-
+  meta.resolution = resolutionField(kv, source);
+  meta.origin = originField(kv, source);
+  meta.negate = negateField(kv, source);
   meta.occupied_thresh = numberField(kv, "occupied_thresh", source);
   meta.free_thresh = numberField(kv, "free_thresh", source);
-  if (meta.occupied_thresh < 0.0 || meta.occupied_thresh > 1.0)
-  {
-    throw MapFileError(
-        fieldError(source, "occupied_thresh", "expected a value in [0, 1], got '" + kv["occupied_thresh"] + "'"));
-  }
-  if (meta.free_thresh < 0.0 || meta.free_thresh > 1.0)
-  {
-    throw MapFileError(
-        fieldError(source, "free_thresh", "expected a value in [0, 1], got '" + kv["free_thresh"] + "'"));
-  }
-  if (meta.free_thresh >= meta.occupied_thresh)
-  {
-    throw MapFileError(
-        fieldError(source, "free_thresh",
-                   "must be below occupied_thresh (" + kv["free_thresh"] + " >= " + kv["occupied_thresh"] + ")"));
-  }
-
-  auto mode = kv.find("mode");
-  if (mode != kv.end())
-  {
-    const std::string v = unquote(mode->second);
-    if (v == "trinary")
-    {
-      meta.mode = MapMode::TRINARY;
-    }
-    else if (v == "scale")
-    {
-      meta.mode = MapMode::SCALE;
-    }
-    else if (v == "raw")
-    {
-      meta.mode = MapMode::RAW;
-    }
-    else
-    {
-      throw MapFileError(fieldError(source, "mode", "expected trinary, scale or raw, got '" + mode->second + "'"));
-    }
-  }
+  checkThresholds(meta, kv, source);
+  meta.mode = modeField(kv, source, meta.mode);
   return meta;
 }
 
@@ -338,99 +484,11 @@ GrayImage readPgm(const std::string& path)
   std::ostringstream ss;
   ss << f.rdbuf();
   const std::string data = ss.str();
-  if (data.size() < 2 || data[0] != 'P' || (data[1] != '5' && data[1] != '2'))
-  {
-    throw MapFileError("image file '" + path + "': not a PGM (expected magic P5 or P2, got '" + data.substr(0, 2) +
-                       "')");
-  }
-  const bool binary = data[1] == '5';
-  size_t pos = 2;
+  const PgmHeader header = readPgmHeader(data, path);
   GrayImage img;
-  img.width = pgmInt(data, pos, path, "width");
-  img.height = pgmInt(data, pos, path, "height");
-  const int maxval = pgmInt(data, pos, path, "maxval");
-  if (img.width <= 0 || img.height <= 0)
-  {
-    throw MapFileError("image file '" + path + "': empty image (" + std::to_string(img.width) + " x " +
-                       std::to_string(img.height) + ")");
-  }
-  if (maxval <= 0 || maxval > 65535)
-  {
-    throw MapFileError("image file '" + path + "': maxval " + std::to_string(maxval) + " outside 1..65535");
-  }
-  const size_t count = static_cast<size_t>(img.width) * static_cast<size_t>(img.height);
-  if (count > MAX_MAP_CELLS)
-  {
-    throw MapFileError("image file '" + path + "': " + std::to_string(img.width) + " x " + std::to_string(img.height) +
-                       " = " + std::to_string(count) + " cells, more than the limit of " +
-                       std::to_string(MAX_MAP_CELLS) + " (2^28)");
-  }
-  auto scale = [maxval](int v) { return static_cast<uint8_t>((v * 255 + maxval / 2) / maxval); };
-  if (binary)
-  {
-    // Exactly one whitespace byte separates maxval from the raster.
-    if (pos >= data.size() || !std::isspace(static_cast<unsigned char>(data[pos])))
-    {
-      throw MapFileError("image file '" + path + "': truncated: no pixel data after the header");
-    }
-    ++pos;
-    const size_t bytes_per_pixel = maxval > 255 ? 2 : 1;
-    const size_t need = count * bytes_per_pixel;
-    if (data.size() - pos < need)
-    {
-      throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(need) +
-                         " bytes, got " + std::to_string(data.size() - pos));
-    }
-    img.pixels.resize(count);  // only now: the file holds them
-    for (size_t i = 0; i < count; ++i)
-    {
-      int v;
-      if (bytes_per_pixel == 1)
-      {
-        v = static_cast<unsigned char>(data[pos + i]);
-      }
-      else
-      {
-        v = (static_cast<unsigned char>(data[pos + 2 * i]) << 8) | static_cast<unsigned char>(data[pos + 2 * i + 1]);
-      }
-      if (v > maxval)
-      {
-        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + std::to_string(v) +
-                           " exceeds maxval " + std::to_string(maxval));
-      }
-      img.pixels[i] = maxval == 255 ? static_cast<uint8_t>(v) : scale(v);
-    }
-  }
-  else
-  {
-    // Grows with the values the file holds (each takes 2 bytes but the last), never to what the header claims.
-    img.pixels.reserve(std::min(count, (data.size() - pos) / 2 + 1));
-    for (size_t i = 0; i < count; ++i)
-    {
-      std::string token;
-      if (!pgmToken(data, pos, token))
-      {
-        throw MapFileError("image file '" + path + "': truncated pixel data: expected " + std::to_string(count) +
-                           " values, got " + std::to_string(i));
-      }
-      int v = -1;
-      if (token.size() <= 6 && token.find_first_not_of("0123456789") == std::string::npos)
-      {
-        v = std::stoi(token);
-      }
-      if (v < 0)
-      {
-        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value '" + token +
-                           "' is not a number in 0.." + std::to_string(maxval));
-      }
-      if (v > maxval)
-      {
-        throw MapFileError("image file '" + path + "': pixel " + std::to_string(i) + " value " + token +
-                           " exceeds maxval " + std::to_string(maxval));
-      }
-      img.pixels.push_back(maxval == 255 ? static_cast<uint8_t>(v) : scale(v));
-    }
-  }
+  img.width = header.width;
+  img.height = header.height;
+  img.pixels = header.binary ? binaryPixels(data, header, path) : asciiPixels(data, header, path);
   return img;
 }
 
