@@ -25,6 +25,16 @@ def test_arguments_and_defaults():
             run_trials.parse_args(['--world', 'w', '--trials', '1', '--seed', '1', '--out', 'o'] + bad)
 
 
+def test_bad_trials_and_seed_are_named_as_such(capsys):
+    for bad, named in ((['--trials', '0', '--seed', '1'], '--trials must be at least 1, got 0'),
+                       (['--trials', '3', '--seed', '-1'], '--seed must be >= 0, got -1')):
+        with pytest.raises(SystemExit) as exit_:
+            run_trials.parse_args(['--world', 'w', '--out', 'o'] + bad)
+        assert exit_.value.code == 2
+        error = capsys.readouterr().err.splitlines()[-1]
+        assert error == f'run_trials: error: {named}'        # was "--resume: --trials must be ..." from Run
+
+
 def test_kill_tree_stops_children_in_their_own_sessions(tmp_path):
     pidfile = tmp_path / 'pids'
     # a parent that starts two sleeping children with setsid (like roslaunch's nodes) and ignores SIGINT

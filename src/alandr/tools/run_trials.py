@@ -68,6 +68,10 @@ def parse_args(argv=None):
         missing = [f'--{n}' for n in ('world', 'trials', 'seed') if getattr(args, n) is None]
         if missing:
             p.error(f'the following arguments are required: {", ".join(missing)}')
+        try:
+            trial_seeds(args.seed, args.trials)
+        except ValueError as err:
+            p.error(str(err))
     if args.jobs < 1:
         p.error(f'--jobs must be at least 1, got {args.jobs}')
     if not args.rate > 0:
