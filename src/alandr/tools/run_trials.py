@@ -5,14 +5,15 @@
                              [--sim-timeout 1200] [--wall-timeout S] [--restart-per-trial] [--plots 2]
     rosrun alandr run_trials --out DIR --report-only      # rewrite report.md and the plots from DIR/results.json
     rosrun alandr run_trials ... --resume                 # keep DIR/results.json's trials, run the missing seeds
+    rosrun alandr run_trials ... --shard K/N --out DIR_K  # on machine K of N: only shard K's share of the seeds
 
 This is the orchestrator: arguments, jobs, worker processes, results. Each job is one stack, `roslaunch alandr
 deliver.launch auto_start:=false rate:=R mode:=M world:=W` on its own free master port (held until the worker says
 the stack is up, alandr.trials.processes.PortReservation), driven by a worker process (alandr.nodes.trial_worker,
 ROS_MASTER_URI set to that port; it runs the trials, see there) over the line protocol of alandr.trials.processes.
-Seeds S..S+N-1 are dealt out to the jobs as they become free. A stack that fails to start, hangs (clock stopped, a
-service does not answer, no result within the wall timeout) or dies is killed, the trial is recorded as failed with
-the reason, and a new stack takes the next seed.
+Seeds S..S+N-1 (with --shard K/N only shard K's share of them, alandr.trials.shards) are dealt out to the jobs as
+they become free. A stack that fails to start, hangs (clock stopped, a service does not answer, no result within the
+wall timeout) or dies is killed, the trial is recorded as failed with the reason, and a new stack takes the next seed.
 
 Output: one progress line per finished trial on stdout; DIR/results.json and DIR/report.md rewritten after every
 trial (alandr.trials.results / report); DIR/tracking/seed_<s>.csv (+ _paths.csv) per trial; the report's Figures
@@ -37,7 +38,8 @@ import time
 
 from alandr.trials.processes import PROTOCOL_PREFIX, PortReservation, kill_tree
 from alandr.trials.report import write_report
-from alandr.trials.results import TrialRecord, failed_record, load_results, trial_seeds, write_results
+from alandr.trials.results import RUN_KEYS, TrialRecord, failed_record, load_results, trial_seeds, write_results
+from alandr.trials.shards import parse_shard, shard_seeds
 
 WORKER_MODULE = 'alandr.nodes.trial_worker'     # run as a program: tools do not import nodes
 
@@ -50,6 +52,10 @@ def parse_args(argv=None):
     p.add_argument('--out', required=True, help='output directory')
     p.add_argument('--resume', action='store_true',
                    help='keep the trials of an existing DIR/results.json and run only the seeds it lacks')
+    p.add_argument('--shard', metavar='K/N',
+                   help='run only shard K of N (1 <= K <= N) of the seeds S..S+T-1, into this shard\'s own --out: '
+                        'round-robin, seed S+i is shard (i mod N)+1\'s, so the shards K = 1..N partition the seeds '
+                        '(and a seed\'s shard does not change with T); shards K > T have none')
     p.add_argument('--report-only', action='store_true',
                    help='no trials: rewrite DIR/report.md and the plots from DIR/results.json and DIR/tracking/')
     p.add_argument('--mode', default='slam', choices=('slam', 'amcl'), help='deliver.launch mode (default slam)')
@@ -72,6 +78,14 @@ def parse_args(argv=None):
             trial_seeds(args.seed, args.trials)
         except ValueError as err:
             p.error(str(err))
+    if args.shard is not None:
+        if args.report_only:
+            p.error('--shard runs trials; --report-only rewrites DIR\'s report from its results.json (which knows its '
+                    'shard): give one of them')
+        try:
+            args.shard = parse_shard(args.shard)
+        except ValueError as err:
+            p.error(f'--shard {args.shard!r}: {err}')
     if args.jobs < 1:
         p.error(f'--jobs must be at least 1, got {args.jobs}')
     if not args.rate > 0:
@@ -109,28 +123,34 @@ class Run:
         self.out = pathlib.Path(args.out).resolve()
         for sub in ('logs', 'tracking', 'plots'):
             (self.out / sub).mkdir(parents=True, exist_ok=True)
+        if args.shard:
+            wanted = shard_seeds(args.seed, args.trials, *args.shard)
+        else:
+            wanted = trial_seeds(args.seed, args.trials)
+        self.planned = len(wanted)
         self.records = []
         if args.resume and (self.out / 'results.json').exists():
             _, done = load_results(self.out / 'results.json')     # ValueError names the file
-            wanted = set(trial_seeds(args.seed, args.trials))
-            self.records = [r for r in done if r.seed in wanted]
+            self.records = [r for r in done if r.seed in set(wanted)]
         self.seeds = queue.Queue()
         finished = {r.seed for r in self.records}
-        for s in trial_seeds(args.seed, args.trials):
+        for s in wanted:
             if s not in finished:
                 self.seeds.put(s)
         self.lock = threading.Lock()
         self.stop = threading.Event()
-        self.meta = {'world': world_path, 'mode': args.mode, 'rate': args.rate, 'jobs': args.jobs,
-                     'first_seed': args.seed, 'sim_timeout_s': args.sim_timeout, 'wall_timeout_s': args.wall_timeout,
-                     'restart_per_trial': args.restart_per_trial, 'started_utc': utc_now(),
-                     'resumed': bool(self.records)}
+        shard = {'index': args.shard[0], 'count': args.shard[1], 'trials': args.trials} if args.shard else None
+        meta = {'world': world_path, 'mode': args.mode, 'rate': args.rate, 'jobs': args.jobs, 'first_seed': args.seed,
+                'launch_args': list(args.launch_arg), 'sim_timeout_s': args.sim_timeout,
+                'wall_timeout_s': args.wall_timeout, 'restart_per_trial': args.restart_per_trial, 'shard': shard,
+                'started_utc': utc_now(), 'resumed': bool(self.records)}
+        self.meta = {k: meta[k] for k in RUN_KEYS if meta.get(k) is not None}
         self.t0 = time.monotonic()
         self.write()
 
     def write(self):
         meta = dict(self.meta, updated_utc=utc_now(), run_wall_s=round(time.monotonic() - self.t0, 1))
-        summary = write_results(self.out / 'results.json', self.records, self.args.trials, meta)
+        summary = write_results(self.out / 'results.json', self.records, self.planned, meta)
         write_report(self.out, summary, self.records, self.args.plots, log=_log)
         return summary
 
@@ -140,7 +160,7 @@ class Run:
             n, ok = len(self.records), sum(r.success for r in self.records)
             self.write()
         verdict = 'success' if record.success else f'FAILED ({record.reason})'
-        print(f'run_trials: trial {n}/{self.args.trials} seed {record.seed}: {verdict}; '
+        print(f'run_trials: trial {n}/{self.planned} seed {record.seed}: {verdict}; '
               f'sim {_fmt(record.sim_s)} s, wall {_fmt(record.wall_s)} s [job {record.job}]; '
               f'{ok}/{n} successes', flush=True)
 
@@ -286,9 +306,7 @@ def report_only(args):
     except (OSError, ValueError) as err:
         print(f'run_trials: {err}', file=sys.stderr)
         return 2
-    meta = {k: v for k, v in data.items() if k in ('world', 'mode', 'rate', 'jobs', 'first_seed', 'sim_timeout_s',
-                                                   'wall_timeout_s', 'restart_per_trial', 'started_utc',
-                                                   'updated_utc', 'run_wall_s')}
+    meta = {k: data[k] for k in RUN_KEYS if k in data}
     planned = data.get('planned', len(records))
     summary = write_results(out / 'results.json', records, planned, meta)
     written = write_report(out, summary, records, args.plots, redraw=True,
@@ -312,9 +330,15 @@ def main(argv=None):
         run = Run(args, world_path)
     except ValueError as err:
         parser.error(f'--resume: {err}')
-    print(f'run_trials: {args.trials} trials, seeds {args.seed}..{args.seed + args.trials - 1}, world {world_path}, '
-          f'mode {args.mode}, rate {args.rate}, {args.jobs} job(s); results in {run.out}'
-          + (f'; resumed with {len(run.records)} finished' if run.records else ''), flush=True)
+    seeds = f'seeds {args.seed}..{args.seed + args.trials - 1}'
+    if args.shard:
+        k, n = args.shard
+        seeds = (f'shard {k}/{n}: {run.planned} of {args.trials} trials (one in {n} from seed {args.seed + k - 1}) '
+                 f'of {seeds}')
+    else:
+        seeds = f'{args.trials} trials, {seeds}'
+    print(f'run_trials: {seeds}, world {world_path}, mode {args.mode}, rate {args.rate}, {args.jobs} job(s); results '
+          f'in {run.out}' + (f'; resumed with {len(run.records)} finished' if run.records else ''), flush=True)
     stopped = []
 
     def on_signal(signum, _frame):
@@ -323,12 +347,12 @@ def main(argv=None):
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    jobs = []
-    for k in range(args.jobs):
+    jobs, count = [], min(args.jobs, run.seeds.qsize())    # no stack for no seed (a shard K > T, a done --resume)
+    for k in range(count):
         job = Job(run, k)
         job.start()
         jobs.append(job)
-        if k + 1 < args.jobs:
+        if k + 1 < count:
             run.stop.wait(20.0)        # stagger the start-ups: two stacks coming up at once starve each other
     while any(j.is_alive() for j in jobs):
         for j in jobs:
@@ -340,7 +364,7 @@ def main(argv=None):
                                               'max_tracking_error_m', 'slowest_state', 'run_wall_s')}), flush=True)
     if stopped:
         return 130
-    return 0 if summary['trials'] == args.trials and summary['successes'] == args.trials else 1
+    return 0 if summary['trials'] == run.planned and summary['successes'] == run.planned else 1
 
 
 if __name__ == '__main__':

@@ -51,6 +51,12 @@ def render_report(summary, plots=()):
                                       'updated_utc') if k in summary]
     if meta:
         lines += [', '.join(f'{k} `{v}`' for k, v in meta), '']
+    shard = summary.get('shard')
+    if isinstance(shard, dict):
+        k, count, first = shard.get('index'), shard.get('count'), summary.get('first_seed') or 0
+        lines += [f'**Shard {k} of {count}** of a run of {shard.get("trials")} trials from seed {first}: only its '
+                  f'share, seeds {first + k - 1}, {first + k - 1 + count}, ... (one in {count}). `run_trials --merge` '
+                  "makes the run's report from the folders of all its shards.", '']
     if not summary.get('complete', True):
         lines += [f'**Incomplete run: {n} of {summary.get("planned")} trials finished.**', '']
     lines += ['**Table 1: Results for full task attempts.** A successful trial requires the robot to move to the '

@@ -14,6 +14,11 @@ import re
 import statistics
 import tempfile
 
+# The run settings at the top of results.json, in the order run_trials writes them (report-only and --merge keep
+# this order): what was run, then when. `shard` only in a --shard K/N run's folder: {index K, count N, trials T}.
+RUN_KEYS = ('world', 'mode', 'rate', 'jobs', 'first_seed', 'launch_args', 'sim_timeout_s', 'wall_timeout_s',
+            'restart_per_trial', 'shard', 'started_utc', 'resumed', 'updated_utc', 'run_wall_s')
+
 
 def trial_seeds(first_seed, count):
     """The seeds of `count` trials starting at `first_seed`: S, S+1, ..., S+N-1.
