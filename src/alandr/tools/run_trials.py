@@ -6,6 +6,7 @@
     rosrun alandr run_trials --out DIR --report-only      # rewrite report.md and the plots from DIR/results.json
     rosrun alandr run_trials ... --resume                 # keep DIR/results.json's trials, run the missing seeds
     rosrun alandr run_trials ... --shard K/N --out DIR_K  # on machine K of N: only shard K's share of the seeds
+    rosrun alandr run_trials --merge DIR_1 ... DIR_N --out DIR   # the run's results.json, report.md from the shards
 
 This is the orchestrator: arguments, jobs, worker processes, results. Each job is one stack, `roslaunch alandr
 deliver.launch auto_start:=false rate:=R mode:=M world:=W` on its own free master port (held until the worker says
@@ -20,7 +21,8 @@ trial (alandr.trials.results / report); DIR/tracking/seed_<s>.csv (+ _paths.csv)
 17-20 as DIR/plots/seed_<s>_fig17..20.png for --plots trials (alandr.trials.report.plot_choice, the same for
 --report-only);
 DIR/logs/ the stacks' and workers' output. Exit status 0 when every trial succeeded, 1 otherwise, 2 bad arguments,
-130 when stopped by SIGINT/SIGTERM (results so far are kept).
+130 when stopped by SIGINT/SIGTERM (results so far are kept). --merge: the same files (tracking CSVs copied from the
+shards, no logs) and exit status as the single run of those seeds; 2 when the folders are refused.
 """
 import argparse
 import datetime
@@ -39,7 +41,7 @@ import time
 from alandr.trials.processes import PROTOCOL_PREFIX, PortReservation, kill_tree
 from alandr.trials.report import write_report
 from alandr.trials.results import RUN_KEYS, TrialRecord, failed_record, load_results, trial_seeds, write_results
-from alandr.trials.shards import parse_shard, shard_seeds
+from alandr.trials.shards import copy_tracking, merge_shards, parse_shard, shard_seeds
 
 WORKER_MODULE = 'alandr.nodes.trial_worker'     # run as a program: tools do not import nodes
 
@@ -53,9 +55,14 @@ def parse_args(argv=None):
     p.add_argument('--resume', action='store_true',
                    help='keep the trials of an existing DIR/results.json and run only the seeds it lacks')
     p.add_argument('--shard', metavar='K/N',
-                   help='run only shard K of N (1 <= K <= N) of the seeds S..S+T-1, into this shard\'s own --out: '
-                        'round-robin, seed S+i is shard (i mod N)+1\'s, so the shards K = 1..N partition the seeds '
-                        '(and a seed\'s shard does not change with T); shards K > T have none')
+                   help='run only shard K of N (1 <= K <= N) of the seeds, into its own --out: round-robin, seed '
+                        'S+i is shard (i mod N)+1\'s, so shards 1..N partition the seeds exactly (and a seed\'s '
+                        'shard does not change with --trials); shards K > --trials have none')
+    p.add_argument('--merge', nargs='+', metavar='DIR',
+                   help='no trials: write --out\'s results.json, report.md and plots from the --shard folders DIR ... '
+                        'of one run, as a single run of its seeds would have; seeds no folder has are named (warning) '
+                        'and the run is incomplete; refused: shards of different runs, a seed or shard in two '
+                        'folders, a folder without a shard\'s results.json')
     p.add_argument('--report-only', action='store_true',
                    help='no trials: rewrite DIR/report.md and the plots from DIR/results.json and DIR/tracking/')
     p.add_argument('--mode', default='slam', choices=('slam', 'amcl'), help='deliver.launch mode (default slam)')
@@ -70,7 +77,13 @@ def parse_args(argv=None):
     p.add_argument('--launch-arg', action='append', default=[], metavar='NAME:=VALUE',
                    help='extra deliver.launch arg (repeatable)')
     args = p.parse_args(argv)
-    if not args.report_only:
+    if args.merge:
+        given = [f'--{n.replace("_", "-")}' for n in ('world', 'trials', 'seed', 'shard', 'resume', 'report_only')
+                 if getattr(args, n) is not None and getattr(args, n) is not False]
+        if given:
+            p.error(f'--merge takes the run\'s world, seeds and settings from the shards\' results.json; it runs '
+                    f'nothing: drop {", ".join(given)}')
+    elif not args.report_only:
         missing = [f'--{n}' for n in ('world', 'trials', 'seed') if getattr(args, n) is None]
         if missing:
             p.error(f'the following arguments are required: {", ".join(missing)}')
@@ -316,10 +329,40 @@ def report_only(args):
     return 0
 
 
+def merge(args):
+    """The run's results.json, report.md and plots in --out from its shards' folders (alandr.trials.shards)."""
+    out = pathlib.Path(args.out).resolve()
+    try:
+        merged = merge_shards(args.merge, out)
+    except (OSError, ValueError) as err:
+        print(f'run_trials: --merge refused: {err}', file=sys.stderr)
+        return 2
+    for line in merged.missing:
+        print(f'run_trials: --merge: WARNING: {line}', file=sys.stderr)
+    for line in copy_tracking(merged, out):
+        print(f'run_trials: --merge: tracking CSV not copied: {line}', file=sys.stderr)
+    summary = write_results(out / 'results.json', merged.records, merged.planned, merged.meta)
+    written = write_report(out, summary, merged.records, args.plots, redraw=True,
+                           log=lambda text: print(f'run_trials: {text}', file=sys.stderr))
+    print(f'run_trials: merged {len(args.merge)} shard folder(s) into {out}: {summary["trials"]} of '
+          f'{summary["planned"]} trials, {summary["successes"]} successes, {len(written)} plots', flush=True)
+    print(json.dumps(_final(summary)), flush=True)
+    return 0 if summary['trials'] == merged.planned and summary['successes'] == merged.planned else 1
+
+
+def _final(summary):
+    """The figures of the last stdout line (a run's, and a merge's)."""
+    return {k: summary.get(k) for k in ('trials', 'successes', 'success_rate', 'median_sim_s', 'median_wall_s',
+                                        'collision_free_trials', 'mean_tracking_error_m', 'max_tracking_error_m',
+                                        'slowest_state', 'run_wall_s')}
+
+
 def main(argv=None):
     parser, args = parse_args(argv)
     if args.report_only:
         return report_only(args)
+    if args.merge:
+        return merge(args)
     from alandr.sim.world import load_world, resolve_world_path
     try:
         world_path = str(pathlib.Path(resolve_world_path(args.world)).resolve())
@@ -359,9 +402,7 @@ def main(argv=None):
             j.join(0.5)
     with run.lock:
         summary = run.write()
-    print(json.dumps({k: summary[k] for k in ('trials', 'successes', 'success_rate', 'median_sim_s',
-                                              'median_wall_s', 'collision_free_trials', 'mean_tracking_error_m',
-                                              'max_tracking_error_m', 'slowest_state', 'run_wall_s')}), flush=True)
+    print(json.dumps(_final(summary)), flush=True)
     if stopped:
         return 130
     return 0 if summary['trials'] == run.planned and summary['successes'] == run.planned else 1
