@@ -129,7 +129,7 @@ private:
   /// Stamp of the last scan handed to the core and the clock then: a scan older than that one while the clock
   /// has not gone back is stale (released late by the tf filter) and dropped; when the clock itself goes back (a
   /// looping bag) the scan goes to the core, which resets.
-  ScanClock<ros::Time> scan_clock_;  // stale scans dropped; a clock going back lets the core reset (scan_clock.h)
+  ScanClock<ros::Time> scan_clock_;
 };
 }  // namespace nodes
 }  // namespace alandr
