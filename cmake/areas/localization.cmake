@@ -8,16 +8,8 @@ target_link_libraries(alandr_maps PUBLIC alandr_common)
 set_target_properties(alandr_maps PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # alandr_localization: particle filter, motion and sensor models, KLD, resampling, recovery, clustering, localizer.
-add_library(alandr_localization
-  ${PROJECT_SOURCE_DIR}/src/core/localization/clustering.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/kld.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/likelihood_field.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/localizer.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/motion_model.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/particle_filter.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/recovery.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/reference_map.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/localization/resample.cpp)
+file(GLOB ALANDR_LOCALIZATION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/localization/*.cpp)
+add_library(alandr_localization ${ALANDR_LOCALIZATION_SOURCES})
 target_include_directories(alandr_localization PUBLIC ${PROJECT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIR}
   ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(alandr_localization PUBLIC alandr_maps alandr_common ${OpenCV_LIBS})

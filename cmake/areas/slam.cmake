@@ -1,12 +1,8 @@
 # Issue 3: Hector-style SLAM. ROS-free core alandr_slam (include/ + Eigen), slam_bench, slam_node, gtests, rostests.
-add_library(alandr_slam
-  ${PROJECT_SOURCE_DIR}/src/core/grid/occupancy_grid.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam/scan_matcher.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam/scan_sampling.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam/multi_res_map.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam/scan_filter.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam/hector_slam.cpp
-  ${PROJECT_SOURCE_DIR}/src/core/slam/slam_params_io.cpp)
+# Every source of the two folders (src/core/<part>/ mirrors include/alandr/<part>/).
+file(GLOB ALANDR_SLAM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/slam/*.cpp
+  ${PROJECT_SOURCE_DIR}/src/core/grid/*.cpp)
+add_library(alandr_slam ${ALANDR_SLAM_SOURCES})
 target_include_directories(alandr_slam PUBLIC ${PROJECT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(alandr_slam PUBLIC alandr_common)
 set_target_properties(alandr_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -98,7 +98,7 @@ BagScans readBagScans(const std::string& path, const BagScanOptions& options)
   int tf_missing = 0;
   for (const auto& s : scans)
   {
-    BagScan b;
+    slam::LoggedScan b;
     b.stamp = s->header.stamp.toSec();
     b.raw = toRawScan(*s);
     try
@@ -135,17 +135,17 @@ BagScans readBagScans(const std::string& path, const BagScanOptions& options)
           std::lower_bound(truth.begin(), truth.end(), b.stamp, [](const auto& a, double t) { return a.first < t; });
       if (it == truth.begin())
       {
-        b.ground_truth = it->second;
+        b.reference = it->second;
       }
       else
       {
         const auto& a = *(it - 1);
         const auto& c = *it;
         const double f = c.first > a.first ? (b.stamp - a.first) / (c.first - a.first) : 0.0;
-        b.ground_truth = Pose2D(a.second.x + f * (c.second.x - a.second.x), a.second.y + f * (c.second.y - a.second.y),
-                                normalizeAngle(a.second.theta + f * angleDiff(c.second.theta, a.second.theta)));
+        b.reference = Pose2D(a.second.x + f * (c.second.x - a.second.x), a.second.y + f * (c.second.y - a.second.y),
+                             normalizeAngle(a.second.theta + f * angleDiff(c.second.theta, a.second.theta)));
       }
-      b.has_ground_truth = true;
+      b.has_reference = true;
     }
     out.scans.push_back(std::move(b));
   }

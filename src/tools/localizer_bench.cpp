@@ -12,20 +12,16 @@
 // particles_mean, skipped_lines (reason -> lines the reader skipped, include/alandr/io/carmen.h), skipped_lines_total,
 // and more. --set overrides a LocalizerParams field by its amcl name (e.g. --set min_particles=500).
 // --out DIR writes DIR/trajectory.csv (scan,t,x,y,theta) and the reference map DIR/reference_map.{yaml,pgm}.
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
-#include <sys/stat.h>
 #include <vector>
 
 #include "alandr/eval/trajectory_metrics.h"

@@ -13,16 +13,13 @@
 // /ground_truth in a bag.
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <limits>
 #include <map>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <numeric>
 #include <stdexcept>
 #include <string>
-#include <sys/stat.h>
 #include <utility>
 #include <vector>
 
@@ -32,6 +29,7 @@
 #include "alandr/eval/trajectory_metrics.h"
 #include "alandr/io/carmen.h"
 #include "alandr/slam/hector_slam.h"
+#include "alandr/slam/logged_scan.h"
 #include "alandr/slam/slam_params_io.h"
 #include "bench_common.h"
 
@@ -44,16 +42,7 @@ namespace slam = alandr::slam;
 
 namespace
 {
-struct BenchScan
-{
-  double t = 0.0;
-  slam::RawScan raw;
-  Pose2D laser_in_base;
-  bool has_odom = false;
-  Pose2D odom;
-  bool has_ref = false;
-  Pose2D ref;
-};
+using slam::LoggedScan;
 
 int usage(const char* msg)
 {
@@ -62,7 +51,7 @@ int usage(const char* msg)
   return 2;
 }
 
-std::vector<BenchScan> loadCarmen(const std::string& path, std::string& skipped_json)
+std::vector<LoggedScan> loadCarmen(const std::string& path, std::string& skipped_json)
 {
   const auto log = alandr::io::readCarmenLogFile(path);
   for (const auto& w : log.warnings)
@@ -71,12 +60,12 @@ std::vector<BenchScan> loadCarmen(const std::string& path, std::string& skipped_
   }
   std::cerr << "slam_bench: " << path << ": " << alandr::io::carmenReadSummary(log) << std::endl;
   skipped_json = alandr::io::carmenSkippedJson(log);
-  std::vector<BenchScan> out;
+  std::vector<LoggedScan> out;
   out.reserve(log.scans.size());
   for (const auto& s : log.scans)
   {
-    BenchScan b;
-    b.t = s.timestamp;
+    LoggedScan b;
+    b.stamp = s.timestamp;
     b.raw.angles = s.angles;
     b.raw.ranges.assign(s.ranges.begin(), s.ranges.end());
     b.raw.range_min = 0.0;
@@ -84,15 +73,15 @@ std::vector<BenchScan> loadCarmen(const std::string& path, std::string& skipped_
     b.laser_in_base = Pose2D(log.frontlaser_offset_m, 0.0, 0.0);
     b.has_odom = s.has_odom;
     b.odom = s.odom_pose;
-    b.has_ref = true;
-    b.ref = s.reference_pose;
+    b.has_reference = true;
+    b.reference = s.reference_pose;
     out.push_back(std::move(b));
   }
   return out;
 }
 
 #ifdef ALANDR_SLAM_BENCH_ROSBAG
-std::vector<BenchScan> loadBag(const std::string& path, const std::map<std::string, std::string>& extra)
+std::vector<LoggedScan> loadBag(const std::string& path, const std::map<std::string, std::string>& extra)
 {
   alandr::nodes::BagScanOptions opt;
   auto get = [&extra](const char* k, std::string& v)
@@ -106,25 +95,12 @@ std::vector<BenchScan> loadBag(const std::string& path, const std::map<std::stri
   get("base_frame", opt.base_frame);
   get("odom_frame", opt.odom_frame);
   get("scan_topic", opt.scan_topic);
-  const auto scans = alandr::nodes::readBagScans(path, opt);
-  std::vector<BenchScan> out;
-  for (const auto& s : scans.scans)
-  {
-    BenchScan b;
-    b.t = s.stamp;
-    b.raw = s.raw;
-    b.laser_in_base = s.laser_in_base;
-    b.has_odom = s.has_odom;
-    b.odom = s.odom;
-    b.has_ref = s.has_ground_truth;
-    b.ref = s.ground_truth;
-    out.push_back(std::move(b));
-  }
+  auto scans = alandr::nodes::readBagScans(path, opt);
   for (const auto& w : scans.warnings)
   {
     std::cerr << "slam_bench: " << w << std::endl;
   }
-  return out;
+  return std::move(scans.scans);
 }
 #endif
 
@@ -219,7 +195,7 @@ int main(int argc, char** argv)
         extra[k] = all.at(k);
       }
     }
-    std::vector<BenchScan> scans;
+    std::vector<LoggedScan> scans;
     std::string skipped_json;  // a CARMEN log's skipped lines by reason
     if (!carmen.empty())
     {
@@ -249,7 +225,7 @@ int main(int argc, char** argv)
       const double t0 = alandr::tools::threadCpuSeconds();
       slam::FilteredScan f = slam::filterScan(b.raw, b.laser_in_base, fp);
       slam::ScanInput in;
-      in.stamp = b.t;
+      in.stamp = b.stamp;
       in.laser_in_base = b.laser_in_base;
       in.has_odom = b.has_odom;
       in.odom_pose = b.odom;
@@ -260,8 +236,8 @@ int main(int argc, char** argv)
       const slam::SlamUpdateResult r = s.update(in);
       ms.push_back(1e3 * (alandr::tools::threadCpuSeconds() - t0));
       est.push_back(r.pose);
-      ref.push_back(b.ref);
-      all_ref = all_ref && b.has_ref;
+      ref.push_back(b.reference);
+      all_ref = all_ref && b.has_reference;
       rejected += r.status == slam::UpdateStatus::REJECTED_MATCH;
       skipped += r.status == slam::UpdateStatus::TOO_FEW_POINTS;
       resets += r.status == slam::UpdateStatus::RESET_TIME_JUMP;
@@ -283,7 +259,7 @@ int main(int argc, char** argv)
       std::vector<double> stamps;
       for (const auto& b : scans)
       {
-        stamps.push_back(b.t);
+        stamps.push_back(b.stamp);
       }
       alandr::tools::writeTrajectoryCsv(out_dir, stamps, est);
       writeMapPng(s, out_dir + "/map.png");

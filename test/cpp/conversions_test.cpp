@@ -15,17 +15,34 @@ using namespace alandr::nodes;
 
 namespace
 {
-sensor_msgs::LaserScan simLikeScan()
+/// A scan of n beams, every range `range`.
+sensor_msgs::LaserScan laserScan(float angle_min, float angle_max, float increment, float range_min, float range_max,
+                                 size_t n, float range)
 {
-  // The simulator's Hokuyo (DESIGN.md): 683 beams over +-1.396 rad, 0.05 .. 5 m.
   sensor_msgs::LaserScan s;
   s.header.frame_id = "laser";
-  s.angle_min = -1.39626336098f;
-  s.angle_max = 1.39626336098f;
-  s.angle_increment = 0.00409061554819f;
-  s.range_min = 0.05f;
-  s.range_max = 5.0f;
-  s.ranges.assign(683, 2.0f);
+  s.angle_min = angle_min;
+  s.angle_max = angle_max;
+  s.angle_increment = increment;
+  s.range_min = range_min;
+  s.range_max = range_max;
+  s.ranges.assign(n, range);
+  return s;
+}
+
+/// The simulator's Hokuyo (DESIGN.md): 683 beams over +-1.396 rad, 0.05 .. 5 m.
+sensor_msgs::LaserScan simLikeScan()
+{
+  return laserScan(-1.39626336098f, 1.39626336098f, 0.00409061554819f, 0.05f, 5.0f, 683, 2.0f);
+}
+
+/// A Hokuyo URG-04LX as urg_node reports it: 683 beams 2 pi / 1024 apart whose angle_max lies 682.67 increments past
+/// angle_min (the driver rounds the span, not the beam count).
+sensor_msgs::LaserScan urgScan()
+{
+  const float increment = static_cast<float>(2.0 * M_PI / 1024.0), angle_min = -2.0862138f;
+  sensor_msgs::LaserScan s = laserScan(angle_min, angle_min + 682.67f * increment, increment, 0.02f, 5.6f, 683, 1.5f);
+  s.header.stamp.fromSec(12.5);
   return s;
 }
 }  // namespace
@@ -153,24 +170,6 @@ TEST(Conversions, RequestedPoseIsCheckedBeforeUse)
   inf_q.orientation.x = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(toPose2DChecked(inf_q, out));  // 'why' optional
 }
-
-namespace
-{
-/// A Hokuyo URG-04LX as urg_node reports it: 683 beams 2 pi / 1024 apart whose angle_max lies 682.67 increments past
-/// angle_min (the driver rounds the span, not the beam count).
-sensor_msgs::LaserScan urgScan()
-{
-  sensor_msgs::LaserScan s;
-  s.header.stamp.fromSec(12.5);
-  s.angle_increment = static_cast<float>(2.0 * M_PI / 1024.0);
-  s.angle_min = -2.0862138f;
-  s.angle_max = s.angle_min + 682.67f * s.angle_increment;
-  s.range_min = 0.02f;
-  s.range_max = 5.6f;
-  s.ranges.assign(683, 1.5f);
-  return s;
-}
-}  // namespace
 
 TEST(RangeScanFromMsg, KeepsInfAndNaNBeamsForTheCoreToSkip)
 {

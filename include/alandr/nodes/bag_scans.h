@@ -8,8 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "alandr/common/pose2d.h"
-#include "alandr/slam/scan_filter.h"
+#include "alandr/slam/logged_scan.h"
 
 namespace alandr
 {
@@ -23,20 +22,9 @@ struct BagScanOptions
   std::string odom_frame = "odom";
 };
 
-struct BagScan
-{
-  double stamp = 0.0;
-  slam::RawScan raw;
-  Pose2D laser_in_base;
-  bool has_odom = false;
-  Pose2D odom;
-  bool has_ground_truth = false;
-  Pose2D ground_truth;
-};
-
 struct BagScans
 {
-  std::vector<BagScan> scans;
+  std::vector<slam::LoggedScan> scans;  ///< reference = /ground_truth
   std::vector<std::string> warnings;
 };
 
