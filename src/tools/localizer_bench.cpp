@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // localizer_bench: runs the AMCL-like localiser on a CARMEN log against a reference map, ROS-free.
 //
-//   localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N] [--set NAME=VALUE ...]
+//   localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N | --seeds A..B] [--set NAME=VALUE ...]
 //
 // Steps: (1) read the log (chained wheel odometry, corrected poses as reference only); (2) build the reference map
 // by ray casting every scan at its corrected pose into a 0.05 m grid (reference_map.h); (3) start the filter at the
@@ -12,6 +12,10 @@
 // particles_mean, skipped_lines (reason -> lines the reader skipped, include/alandr/io/carmen.h), skipped_lines_total,
 // and more. --set overrides a LocalizerParams field by its amcl name (e.g. --set min_particles=500).
 // --out DIR writes DIR/trajectory.csv (scan,t,x,y,theta) and the reference map DIR/reference_map.{yaml,pgm}.
+// --seeds A..B runs seeds A to B on the same log and map: one JSON line per seed (as a --seed run prints it), then a
+// last line {"log", "seeds": [A..B], "per_seed": [{seed, ate_rmse_m, max_error_m, lost_fraction,
+// ms_per_update_mean}], "worst": {each of those four: its maximum over the seeds, and <name>_seed: the seed}};
+// with --out, each seed's trajectory goes to DIR/seed_N/trajectory.csv.
 #include <time.h>
 
 #include <algorithm>
@@ -26,6 +30,7 @@
 #include <sstream>
 #include <string>
 #include <sys/stat.h>
+#include <utility>
 #include <vector>
 
 #include "alandr/eval/trajectory_metrics.h"
@@ -135,16 +140,203 @@ double threadCpuSeconds()
 int usage(const std::string& error)
 {
   std::cerr << "localizer_bench: " << error << "\n"
-            << "usage: localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N] [--set NAME=VALUE ...]\n";
+            << "usage: localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N | --seeds A..B] "
+               "[--set NAME=VALUE ...]\n";
   return 2;
+}
+
+/// Parses "A..B" (whole numbers, A <= B, at most 1000 seeds) into `seeds`; false when malformed.
+bool parseSeedRange(const std::string& text, std::vector<unsigned>& seeds)
+{
+  const size_t dots = text.find("..");
+  if (dots == std::string::npos || dots == 0 || dots + 2 >= text.size())
+  {
+    return false;
+  }
+  const std::string a_text = text.substr(0, dots), b_text = text.substr(dots + 2);
+  auto whole = [](const std::string& t, unsigned long& v)
+  {
+    if (t.find_first_not_of("0123456789") != std::string::npos || t.size() > 9)
+    {
+      return false;
+    }
+    v = std::strtoul(t.c_str(), nullptr, 10);
+    return true;
+  };
+  unsigned long a = 0, b = 0;
+  if (!whole(a_text, a) || !whole(b_text, b) || b < a || b - a >= 1000)
+  {
+    return false;
+  }
+  seeds.clear();
+  for (unsigned long v = a; v <= b; ++v)
+  {
+    seeds.push_back(static_cast<unsigned>(v));
+  }
+  return true;
+}
+
+/// The figures of one run (one seed).
+struct RunResult
+{
+  unsigned seed = 0;
+  int updates = 0, rejected = 0;
+  double ate_rmse_m = 0.0, ate_aligned_rmse_m = 0.0, median_error_m = 0.0, max_error_m = 0.0;
+  double heading_rmse_deg = 0.0, lost_fraction = 0.0, ms_per_update_mean = 0.0, particles_mean = 0.0, wall_s = 0.0;
+  std::vector<Pose2D> estimate;
+  std::vector<double> stamps;
+};
+
+/// Runs the filter over the log from the first corrected pose (sigma 5 cm, 0.02 rad) with `seed`.
+RunResult runSeed(const alandr::io::CarmenLog& log, const alandr::maps::OccupancyMap& map,
+                  const LocalizerParams& params, const Pose2D& laser_in_base, unsigned seed)
+{
+  const double initial_sigma_xy = 0.05, initial_sigma_theta = 0.02;
+  alandr::localization::Localizer localizer(map, params, std::mt19937(seed));
+  localizer.setLaserPose(laser_in_base);
+  Eigen::Matrix3d cov = Eigen::Vector3d(initial_sigma_xy * initial_sigma_xy, initial_sigma_xy * initial_sigma_xy,
+                                        initial_sigma_theta * initial_sigma_theta)
+                            .asDiagonal();
+  localizer.setInitialPose(log.scans.front().reference_pose, cov);
+
+  RunResult r;
+  r.seed = seed;
+  std::vector<Pose2D> reference;
+  std::vector<double> errors;
+  int lost = 0;
+  double cpu_total = 0.0, particles_total = 0.0;
+  const auto wall_start = std::chrono::steady_clock::now();
+  for (const auto& s : log.scans)
+  {
+    alandr::localization::RangeScan scan;
+    scan.stamp = s.timestamp;
+    scan.ranges = s.ranges;
+    scan.angles = s.angles;
+    scan.range_min = 0.0;
+    scan.range_max = alandr::io::CARMEN_NO_RETURN_RANGE;
+    const Pose2D odom = s.has_odom ? s.odom_pose : Pose2D();
+    const double t0 = threadCpuSeconds();
+    const alandr::localization::ScanOutcome outcome = localizer.processScan(scan, odom);
+    const double dt = threadCpuSeconds() - t0;
+    if (outcome.status == alandr::localization::ScanOutcome::Status::UPDATED)
+    {
+      ++r.updates;
+      cpu_total += dt;
+      particles_total += outcome.particles;
+    }
+    else if (outcome.status == alandr::localization::ScanOutcome::Status::REJECTED)
+    {
+      ++r.rejected;
+    }
+    r.estimate.push_back(outcome.pose);
+    reference.push_back(s.reference_pose);
+    r.stamps.push_back(s.timestamp);
+    const double e = std::hypot(outcome.pose.x - s.reference_pose.x, outcome.pose.y - s.reference_pose.y);
+    errors.push_back(e);
+    lost += e > LOST_DISTANCE_M ? 1 : 0;
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const alandr::eval::TrajectoryErrors metrics = alandr::eval::evaluateTrajectory(r.estimate, reference);
+  double heading_sq = 0.0;
+  for (size_t i = 0; i < r.estimate.size(); ++i)
+  {
+    const double d = alandr::angleDiff(r.estimate[i].theta, reference[i].theta);
+    heading_sq += d * d;
+  }
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  r.ate_rmse_m = metrics.ate_unaligned_rmse_m;
+  r.ate_aligned_rmse_m = metrics.ate_rmse_m;
+  r.median_error_m = sorted[sorted.size() / 2];
+  r.max_error_m = sorted.back();
+  r.heading_rmse_deg = alandr::rad2deg(std::sqrt(heading_sq / r.estimate.size()));
+  r.lost_fraction = static_cast<double>(lost) / r.estimate.size();
+  r.ms_per_update_mean = r.updates ? 1e3 * cpu_total / r.updates : 0.0;
+  r.particles_mean = r.updates ? particles_total / r.updates : 0.0;
+  return r;
+}
+
+void writeTrajectory(const RunResult& r, const std::string& dir)
+{
+  mkdir(dir.c_str(), 0755);
+  std::ofstream csv(dir + "/trajectory.csv");
+  if (!csv)
+  {
+    throw std::runtime_error("cannot write '" + dir + "/trajectory.csv'");
+  }
+  csv << "scan,t,x,y,theta\n" << std::fixed;
+  for (size_t i = 0; i < r.estimate.size(); ++i)
+  {
+    csv << i << "," << std::setprecision(6) << r.stamps[i] << "," << r.estimate[i].x << "," << r.estimate[i].y << ","
+        << r.estimate[i].theta << "\n";
+  }
+}
+
+/// The JSON line of one run.
+std::string runJson(const std::string& carmen_path, const alandr::io::CarmenLog& log,
+                    const alandr::maps::OccupancyMap& map, const LocalizerParams& params, const RunResult& r)
+{
+  std::ostringstream json;
+  json << std::setprecision(6);
+  json << "{\"log\": \"" << carmen_path << "\", \"scans\": " << log.scans.size() << ", \"updates\": " << r.updates
+       << ", \"rejected\": " << r.rejected << ", \"ate_rmse_m\": " << r.ate_rmse_m
+       << ", \"ate_aligned_rmse_m\": " << r.ate_aligned_rmse_m << ", \"median_error_m\": " << r.median_error_m
+       << ", \"max_error_m\": " << r.max_error_m << ", \"heading_rmse_deg\": " << r.heading_rmse_deg
+       << ", \"lost_fraction\": " << r.lost_fraction << ", \"ms_per_update_mean\": " << r.ms_per_update_mean
+       << ", \"particles_mean\": " << r.particles_mean << ", \"wall_s\": " << r.wall_s << ", \"map_cells\": ["
+       << map.width << ", " << map.height << "], \"seed\": " << r.seed << ", \"laser_model_type\": \""
+       << params.laser_model_type << "\", \"min_particles\": " << params.min_particles
+       << ", \"max_particles\": " << params.max_particles << ", \"laser_max_beams\": " << params.laser_max_beams
+       << ", \"laser_sigma_hit\": " << params.laser_sigma_hit << ", " << alandr::io::carmenSkippedJson(log) << "}";
+  return json.str();
+}
+
+/// The summary line of a --seeds run: each seed's four headline figures and the worst of each with its seed.
+std::string seedsJson(const std::string& carmen_path, const std::vector<RunResult>& runs)
+{
+  using Figure = double RunResult::*;
+  const std::vector<std::pair<std::string, Figure>> figures = {{"ate_rmse_m", &RunResult::ate_rmse_m},
+                                                               {"max_error_m", &RunResult::max_error_m},
+                                                               {"lost_fraction", &RunResult::lost_fraction},
+                                                               {"ms_per_update_mean", &RunResult::ms_per_update_mean}};
+  std::ostringstream json;
+  json << std::setprecision(6);
+  json << "{\"log\": \"" << carmen_path << "\", \"seeds\": [";
+  for (size_t i = 0; i < runs.size(); ++i)
+  {
+    json << (i ? ", " : "") << runs[i].seed;
+  }
+  json << "], \"per_seed\": [";
+  for (size_t i = 0; i < runs.size(); ++i)
+  {
+    json << (i ? ", " : "") << "{\"seed\": " << runs[i].seed;
+    for (const auto& f : figures)
+    {
+      json << ", \"" << f.first << "\": " << runs[i].*f.second;
+    }
+    json << "}";
+  }
+  json << "], \"worst\": {";
+  for (size_t k = 0; k < figures.size(); ++k)
+  {
+    size_t worst = 0;
+    for (size_t i = 1; i < runs.size(); ++i)
+    {
+      worst = runs[i].*figures[k].second > runs[worst].*figures[k].second ? i : worst;
+    }
+    json << (k ? ", " : "") << "\"" << figures[k].first << "\": " << runs[worst].*figures[k].second << ", \""
+         << figures[k].first << "_seed\": " << runs[worst].seed;
+  }
+  json << "}}";
+  return json.str();
 }
 }  // namespace
 
 int main(int argc, char** argv)
 {
   std::string carmen_path, out_dir;
-  unsigned seed = 42;
-  double initial_sigma_xy = 0.05, initial_sigma_theta = 0.02;
+  std::vector<unsigned> seeds = {42};
+  bool seed_given = false, seeds_given = false;
   LocalizerParams params = benchParams();
   for (int i = 1; i < argc; ++i)
   {
@@ -169,7 +361,16 @@ int main(int argc, char** argv)
     }
     else if (arg == "--seed" && next(value))
     {
-      seed = static_cast<unsigned>(std::strtoul(value.c_str(), nullptr, 10));
+      seeds = {static_cast<unsigned>(std::strtoul(value.c_str(), nullptr, 10))};
+      seed_given = true;
+    }
+    else if (arg == "--seeds" && next(value))
+    {
+      if (!parseSeedRange(value, seeds))
+      {
+        return usage("bad --seeds '" + value + "' (A..B with whole numbers A <= B, at most 1000 seeds)");
+      }
+      seeds_given = true;
     }
     else if (arg == "--set" && next(value))
     {
@@ -192,6 +393,10 @@ int main(int argc, char** argv)
   {
     return usage("--carmen FILE is required");
   }
+  if (seed_given && seeds_given)
+  {
+    return usage("give --seed N or --seeds A..B, not both");
+  }
 
   try
   {
@@ -211,93 +416,32 @@ int main(int argc, char** argv)
       posed.push_back({compose(s.reference_pose, laser_in_base), &s.ranges, &s.angles});
     }
     const alandr::maps::OccupancyMap map = alandr::localization::buildReferenceMap(posed, map_params);
-
-    alandr::localization::Localizer localizer(map, params, std::mt19937(seed));
-    localizer.setLaserPose(laser_in_base);
-    Eigen::Matrix3d cov = Eigen::Vector3d(initial_sigma_xy * initial_sigma_xy, initial_sigma_xy * initial_sigma_xy,
-                                          initial_sigma_theta * initial_sigma_theta)
-                              .asDiagonal();
-    localizer.setInitialPose(log.scans.front().reference_pose, cov);
-
-    std::vector<Pose2D> estimate, reference;
-    std::vector<double> stamps, errors;
-    int updates = 0, lost = 0, rejected = 0;
-    double cpu_total = 0.0, particles_total = 0.0;
-    const auto wall_start = std::chrono::steady_clock::now();
-    for (const auto& s : log.scans)
-    {
-      alandr::localization::RangeScan scan;
-      scan.stamp = s.timestamp;
-      scan.ranges = s.ranges;
-      scan.angles = s.angles;
-      scan.range_min = 0.0;
-      scan.range_max = alandr::io::CARMEN_NO_RETURN_RANGE;
-      const Pose2D odom = s.has_odom ? s.odom_pose : Pose2D();
-      const double t0 = threadCpuSeconds();
-      const alandr::localization::ScanOutcome outcome = localizer.processScan(scan, odom);
-      const double dt = threadCpuSeconds() - t0;
-      if (outcome.status == alandr::localization::ScanOutcome::Status::UPDATED)
-      {
-        ++updates;
-        cpu_total += dt;
-        particles_total += outcome.particles;
-      }
-      else if (outcome.status == alandr::localization::ScanOutcome::Status::REJECTED)
-      {
-        ++rejected;
-      }
-      estimate.push_back(outcome.pose);
-      reference.push_back(s.reference_pose);
-      stamps.push_back(s.timestamp);
-      const double e = std::hypot(outcome.pose.x - s.reference_pose.x, outcome.pose.y - s.reference_pose.y);
-      errors.push_back(e);
-      lost += e > LOST_DISTANCE_M ? 1 : 0;
-    }
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    const alandr::eval::TrajectoryErrors metrics = alandr::eval::evaluateTrajectory(estimate, reference);
-    double heading_sq = 0.0;
-    for (size_t i = 0; i < estimate.size(); ++i)
-    {
-      const double d = alandr::angleDiff(estimate[i].theta, reference[i].theta);
-      heading_sq += d * d;
-    }
-    std::vector<double> sorted = errors;
-    std::sort(sorted.begin(), sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    const double max_error = sorted.back();
-
     if (!out_dir.empty())
     {
       mkdir(out_dir.c_str(), 0755);
-      std::ofstream csv(out_dir + "/trajectory.csv");
-      if (!csv)
-      {
-        throw std::runtime_error("cannot write '" + out_dir + "/trajectory.csv'");
-      }
-      csv << "scan,t,x,y,theta\n" << std::fixed;
-      for (size_t i = 0; i < estimate.size(); ++i)
-      {
-        csv << i << "," << std::setprecision(6) << stamps[i] << "," << estimate[i].x << "," << estimate[i].y << ","
-            << estimate[i].theta << "\n";
-      }
-      alandr::maps::saveMap(map, out_dir + "/reference_map");
     }
 
-    std::ostringstream json;
-    json << std::setprecision(6);
-    json << "{\"log\": \"" << carmen_path << "\", \"scans\": " << log.scans.size() << ", \"updates\": " << updates
-         << ", \"rejected\": " << rejected << ", \"ate_rmse_m\": " << metrics.ate_unaligned_rmse_m
-         << ", \"ate_aligned_rmse_m\": " << metrics.ate_rmse_m << ", \"median_error_m\": " << median
-         << ", \"max_error_m\": " << max_error
-         << ", \"heading_rmse_deg\": " << alandr::rad2deg(std::sqrt(heading_sq / estimate.size()))
-         << ", \"lost_fraction\": " << static_cast<double>(lost) / estimate.size()
-         << ", \"ms_per_update_mean\": " << (updates ? 1e3 * cpu_total / updates : 0.0)
-         << ", \"particles_mean\": " << (updates ? particles_total / updates : 0.0) << ", \"wall_s\": " << wall_s
-         << ", \"map_cells\": [" << map.width << ", " << map.height << "], \"seed\": " << seed
-         << ", \"laser_model_type\": \"" << params.laser_model_type << "\", \"min_particles\": " << params.min_particles
-         << ", \"max_particles\": " << params.max_particles << ", \"laser_max_beams\": " << params.laser_max_beams
-         << ", \"laser_sigma_hit\": " << params.laser_sigma_hit << ", " << alandr::io::carmenSkippedJson(log) << "}";
-    std::cout << json.str() << std::endl;
+    std::vector<RunResult> runs;
+    for (unsigned seed : seeds)
+    {
+      RunResult r = runSeed(log, map, params, laser_in_base, seed);
+      if (!out_dir.empty())
+      {
+        writeTrajectory(r, seeds_given ? out_dir + "/seed_" + std::to_string(seed) : out_dir);
+      }
+      std::cout << runJson(carmen_path, log, map, params, r) << std::endl;
+      r.estimate.clear();
+      r.stamps.clear();
+      runs.push_back(std::move(r));
+    }
+    if (!out_dir.empty())
+    {
+      alandr::maps::saveMap(map, out_dir + "/reference_map");
+    }
+    if (seeds_given)
+    {
+      std::cout << seedsJson(carmen_path, runs) << std::endl;
+    }
   }
   catch (const std::exception& e)
   {
