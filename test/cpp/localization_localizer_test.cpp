@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The ROS-free localiser end to end on a synthetic room: tracking with drifting odometry, global localisation, update
-// gating, and scans with NaN / inf / wrong length / out-of-range values and time going backwards. Plus the reference
-// map builder of the bench.
+// The ROS-free localiser end to end on a synthetic room: tracking with drifting odometry, turning on the spot while the
+// base slides (issue 18), global localisation, update gating, and scans with NaN / inf / wrong length / out-of-range
+// values and time going backwards. Plus the reference map builder of the bench.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -155,6 +156,95 @@ LocalizerParams trackingParams()
   p.odom_alpha4 = 0.05;
   return p;
 }
+
+/// localizer_bench's settings (benchParams() in src/tools/localizer_bench.cpp): sparse real logs, every scan an
+/// update, the odometry noise covering the wheel slip between scans.
+LocalizerParams sparseLogParams()
+{
+  LocalizerParams p;
+  p.min_particles = 1000;
+  p.max_particles = 5000;
+  p.update_min_d = 0.0;
+  p.update_min_a = 0.0;
+  p.resample_interval = 1;
+  p.recovery_alpha_slow = 0.001;
+  p.recovery_alpha_fast = 0.1;
+  p.laser_model_type = "likelihood_field_prob";
+  p.laser_max_beams = 60;
+  p.laser_z_hit = 0.9;
+  p.laser_z_rand = 0.1;
+  p.laser_sigma_hit = 0.2;
+  p.laser_likelihood_max_dist = 2.0;
+  p.laser_likelihood_interpolate = false;
+  p.odom_alpha1 = 0.1;
+  p.odom_alpha2 = 0.05;
+  p.odom_alpha3 = 0.05;
+  p.odom_alpha4 = 0.05;
+  return p;
+}
+
+/// The turn-on-the-spot stretch of issue 18 at a sparse log's rate (0.5 m between scans): the robot drives into the
+/// top left corner of room() (walls 0.5 m to the left and 0.75 m above, the obstacle at x 0-0.9, y 4.0-4.4 below to
+/// the right; median range 0.5-1.3 m while turning), turns on the spot for ten scans by +-20-60 deg each while the
+/// odometry reports a translation of exactly 0 and the true base drifts 10 cm per scan in a random direction, then
+/// drives back out.
+struct TurnCase
+{
+  std::vector<Pose2D> truth, odom;
+  size_t turn_begin = 0, turn_end = 0;  ///< scans [turn_begin, turn_end) are the turns
+};
+
+TurnCase turnOnTheSpot(std::mt19937& rng, double drift_m)
+{
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  TurnCase c;
+  c.truth.emplace_back(3.0, 5.15, PI);
+  c.odom.emplace_back(3.0, -2.0, 0.5);  // any odom frame
+  auto add = [&c](const Pose2D& truth, const Pose2D& odom_delta)
+  {
+    c.truth.push_back(truth);
+    c.odom.push_back(compose(c.odom.back(), odom_delta));
+  };
+  // In: 0.5 m per scan, the odometry 3 % long with a little heading noise.
+  auto drive = [&](double to_x)
+  {
+    while (std::abs(c.truth.back().x - to_x) > 0.25)
+    {
+      add(compose(c.truth.back(), Pose2D(0.5, 0.0, 0.0)), Pose2D(0.5 * 1.03, 0.0, 0.01 * n(rng)));
+    }
+  };
+  drive(-0.4);
+  c.turn_begin = c.truth.size();
+  for (int k = 0; k < 10; ++k)
+  {
+    const double turn = (u(rng) < 0.5 ? -1.0 : 1.0) * (20.0 + 40.0 * u(rng)) * PI / 180;
+    Pose2D next;
+    do  // stay 0.25 m clear of the walls
+    {
+      const double dir = 2.0 * PI * u(rng);
+      next = Pose2D(c.truth.back().x + drift_m * std::cos(dir), c.truth.back().y + drift_m * std::sin(dir),
+                    alandr::normalizeAngle(c.truth.back().theta + turn));
+    } while (next.x < -0.65 || next.x > 0.3 || next.y < 4.85 || next.y > 5.6);
+    add(next, Pose2D(0.0, 0.0, turn * 1.02 + 0.01 * n(rng)));
+  }
+  c.turn_end = c.truth.size();
+  // Out: turn towards +x (in place too), then 0.5 m per scan.
+  const Pose2D last = c.truth.back();
+  add(Pose2D(last.x, last.y, 0.0), Pose2D(0.0, 0.0, alandr::angleDiff(0.0, last.theta)));
+  drive(3.0);
+  return c;
+}
+
+RangeScan noisy(RangeScan scan, std::mt19937& rng, double sigma)
+{
+  std::normal_distribution<double> n(0.0, sigma);
+  for (double& r : scan.ranges)
+  {
+    r += std::isfinite(r) ? n(rng) : 0.0;
+  }
+  return scan;
+}
 }  // namespace
 
 TEST(Localizer, TracksWithDriftingOdometryFromTheInitialPose)
@@ -186,6 +276,48 @@ TEST(Localizer, TracksWithDriftingOdometryFromTheInitialPose)
   const Pose2D via_odom = compose(loc.mapToOdom(), odom.back());
   EXPECT_NEAR(via_odom.x, truth.back().x, 0.05);
   EXPECT_NEAR(via_odom.y, truth.back().y, 0.05);
+}
+
+TEST(Localizer, TurningOnTheSpotWhileTheBaseDriftsKeepsTheRobot)
+{
+  // Issue 18: with the slip of a turn in place sampled along each particle's heading only (amcl), a base that slides
+  // sideways while it turns is not covered; the estimate lags, then jumps to another fit 0.66-0.76 m away (seed 3;
+  // seeds 1-40: max error median 0.16 m, worst 0.76 m). With the slip in a random direction: 0.05 m, worst 0.12 m.
+  const OccupancyMap map = room();
+  const LocalizerParams params = sparseLogParams();
+  for (unsigned seed = 1; seed <= 5; ++seed)
+  {
+    std::mt19937 rng(100 + seed);
+    const TurnCase c = turnOnTheSpot(rng, 0.1);
+    Localizer loc(map, params, std::mt19937(seed));
+    loc.setInitialPose(c.truth[0], Eigen::Vector3d(0.0025, 0.0025, 0.0004).asDiagonal());
+    double max_err = 0.0;
+    size_t worst_scan = 0;
+    std::vector<double> ranges;
+    for (size_t i = 0; i < c.truth.size(); ++i)
+    {
+      const RangeScan scan = noisy(simulate(map, c.truth[i], 0.5 * i), rng, 0.01);
+      if (i >= c.turn_begin && i < c.turn_end)
+      {
+        for (double r : scan.ranges)
+        {
+          ranges.push_back(std::isfinite(r) ? r : RANGE_MAX);
+        }
+      }
+      const ScanOutcome out = loc.processScan(scan, c.odom[i]);
+      ASSERT_EQ(out.status, ScanOutcome::Status::UPDATED) << out.message;
+      const double err = std::hypot(out.pose.x - c.truth[i].x, out.pose.y - c.truth[i].y);
+      if (err > max_err)
+      {
+        max_err = err;
+        worst_scan = i;
+      }
+    }
+    std::sort(ranges.begin(), ranges.end());
+    EXPECT_LT(ranges[ranges.size() / 2], 1.0) << "a narrow place: short ranges while turning, case seed " << seed;
+    EXPECT_LT(max_err, 0.3) << "filter seed " << seed << ", scan " << worst_scan << " (turns: scans " << c.turn_begin
+                            << "-" << c.turn_end - 1 << ")";
+  }
 }
 
 TEST(Localizer, GatingFollowsOdometryAndNoMotionUpdateForcesAnUpdate)

@@ -7,7 +7,9 @@
 // translation from translation, alpha4: translation from rotation), and the noisy increment is applied to the
 // particle's own heading. As in ROS amcl (and nav2's differential_motion_model.cpp), the rotation noise of a backwards
 // move is measured from the reversed direction, and delta_rot1 is zero for a move shorter than 1 cm so that a turn in
-// place does not inject a spurious large rotation.
+// place does not inject a spurious large rotation. Unlike amcl, the translation noise of a turn in place (the alpha4
+// slip) is drawn in a uniformly random direction, not along the particle's heading: such a move has no direction of
+// travel, and a base that slides sideways while it turns on the spot must stay covered by the particles.
 #ifndef ALANDR_LOCALIZATION_MOTION_MODEL_H
 #define ALANDR_LOCALIZATION_MOTION_MODEL_H
 
@@ -38,7 +40,13 @@ struct OdometryIncrement
   double trans = 0.0;  ///< m
   double rot2 = 0.0;   ///< rad
   double sigma_rot1 = 0.0, sigma_trans = 0.0, sigma_rot2 = 0.0;
+  /// trans < IN_PLACE_TRANSLATION_M: a turn in place, rot1 = 0; sampleIncrement() gives the sampled translation (the
+  /// slip) a uniformly random direction instead of the particle's heading.
+  bool in_place = false;
 };
+
+/// m: a shorter odometry translation has no meaningful direction; the move is a turn in place (amcl: 0.01 m).
+constexpr double IN_PLACE_TRANSLATION_M = 0.01;
 
 /// Decomposes the motion from odom_prev to odom_now (both odom-frame poses of the base). Example: from (0, 0, 0)
 /// to (1, 1, pi/2): rot1 = pi/4, trans = sqrt(2), rot2 = pi/4.

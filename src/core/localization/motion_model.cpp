@@ -14,8 +14,10 @@ OdometryIncrement decomposeOdometry(const Pose2D& odom_prev, const Pose2D& odom_
   const double dx = odom_now.x - odom_prev.x;
   const double dy = odom_now.y - odom_prev.y;
   inc.trans = std::hypot(dx, dy);
-  // Below 1 cm the direction of travel is noise: treat the move as a turn in place (amcl does the same).
-  inc.rot1 = inc.trans < 0.01 ? 0.0 : angleDiff(std::atan2(dy, dx), odom_prev.theta);
+  // Below 1 cm the direction of travel is noise: treat the move as a turn in place (amcl does the same), all of the
+  // heading change in rot2.
+  inc.in_place = inc.trans < IN_PLACE_TRANSLATION_M;
+  inc.rot1 = inc.in_place ? 0.0 : angleDiff(std::atan2(dy, dx), odom_prev.theta);
   inc.rot2 = angleDiff(angleDiff(odom_now.theta, odom_prev.theta), inc.rot1);
   // A backwards move has rot1 near +-pi; its rotation noise is measured from the reversed direction.
   const double rot1_noise = std::min(std::abs(angleDiff(inc.rot1, 0.0)), std::abs(angleDiff(inc.rot1, PI)));
@@ -47,6 +49,16 @@ Pose2D OdometryMotionModel::sampleIncrement(const Pose2D& pose, const OdometryIn
   const double trans_hat = inc.trans - inc.sigma_trans * unit(rng);
   const double rot2_hat = inc.rot2 - inc.sigma_rot2 * unit(rng);
   const double heading = pose.theta + rot1_hat;
+  if (inc.in_place)
+  {
+    // A turn in place has no direction of travel: rot1 = 0 is a convention, and taking it literally puts all of the
+    // slip a turn causes (the alpha4 term) on the line of the particle's heading, so that a base that slides sideways
+    // while it turns is not covered by any particle. The slip gets a uniformly random direction instead; its size and
+    // the heading change are the book's.
+    const double direction = std::uniform_real_distribution<double>(-PI, PI)(rng);
+    return Pose2D(pose.x + trans_hat * std::cos(direction), pose.y + trans_hat * std::sin(direction),
+                  normalizeAngle(heading + rot2_hat));
+  }
   return Pose2D(pose.x + trans_hat * std::cos(heading), pose.y + trans_hat * std::sin(heading),
                 normalizeAngle(heading + rot2_hat));
 }
