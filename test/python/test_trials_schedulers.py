@@ -102,7 +102,7 @@ def slurm():
     host = socket.gethostname().split('.')[0]
     conf = base / 'slurm.conf'
     conf.write_text('\n'.join([
-        'ClusterName=alandrtest', f'SlurmctldHost={host}', f'SlurmctldPort={_free_port()}',
+        'ClusterName=alandrtest', f'SlurmctldHost={host}(127.0.0.1)', f'SlurmctldPort={_free_port()}',
         f'SlurmdPort={_free_port()}', 'SlurmUser=root', 'SlurmdUser=root', 'AuthType=auth/munge',
         f'AuthInfo=socket={munge}/munge.socket', f'StateSaveLocation={base}/state', f'SlurmdSpoolDir={base}/spool',
         f'SlurmctldPidFile={base}/slurmctld.pid', f'SlurmdPidFile={base}/slurmd.pid',
@@ -110,7 +110,7 @@ def slurm():
         'ProctrackType=proctrack/linuxproc', 'TaskPlugin=task/none', 'SelectType=select/cons_tres',
         'SelectTypeParameters=CR_CPU', 'MpiDefault=none', 'JobAcctGatherType=jobacct_gather/none',
         'AccountingStorageType=accounting_storage/none', 'ReturnToService=2', 'SchedulerParameters=sched_interval=1',
-        f'NodeName={host} CPUs={os.cpu_count()} State=UNKNOWN',
+        f'NodeName={host} NodeAddr=127.0.0.1 CPUs={os.cpu_count()} State=UNKNOWN',
         'PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP', '']))
     env = dict(os.environ, SLURM_CONF=str(conf))
     as_munge = ['runuser', '-u', 'munge', '--']
