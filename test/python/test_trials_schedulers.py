@@ -112,6 +112,11 @@ def slurm():
         'AccountingStorageType=accounting_storage/none', 'ReturnToService=2', 'SchedulerParameters=sched_interval=1',
         f'NodeName={host} NodeAddr=127.0.0.1 CPUs={os.cpu_count()} State=UNKNOWN',
         'PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP', '']))
+    version = subprocess.run([sbin('slurmd'), '-V'], stdout=subprocess.PIPE, text=True).stdout.split()[-1]
+    if tuple(int(v) for v in version.split('.')[:2]) >= (24, 5):
+        # No cgroup use at all (Slurm 24.05 and later; 22.05 has no such value and needs none without cgroup
+        # plugins): a chroot or container may have no cgroup file system, and slurmd 24 would not start.
+        (base / 'cgroup.conf').write_text('CgroupPlugin=disabled\n')
     env = dict(os.environ, SLURM_CONF=str(conf))
     as_munge = ['runuser', '-u', 'munge', '--']
     try:
