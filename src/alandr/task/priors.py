@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-OCCUPIED = 100
+from alandr.mapping.map_files import OCCUPIED
 
 
 def burn_priors(grid, resolution, origin, T_map_world, world, walls=True, table=True, table_grow_m=0.0):
