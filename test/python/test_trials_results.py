@@ -101,3 +101,20 @@ def test_failures_are_grouped_by_kind_without_numbers():
     assert groups[0] == {'kind': 'Grasp: no blob: not seen around (#, #)', 'count': 2, 'seeds': [1, 4]}
     rest = {g['kind']: g['seeds'] for g in groups[1:]}
     assert rest == {'TravelToBlock: navigate: timeout after # s': [3], 'no reason': [5]}
+
+
+def test_motion_and_real_time_factor_are_weighted_over_the_trials():
+    r = [TrialRecord(1, True, sim_s=100.0, wall_s=20.0, following_s=60.0, still_fraction=0.5, turning_fraction=0.25,
+                     mean_speed_mps=0.1),
+         TrialRecord(2, True, sim_s=200.0, wall_s=80.0, following_s=20.0, still_fraction=0.1, turning_fraction=0.05,
+                     mean_speed_mps=0.3),
+         TrialRecord(3, False, 'crashed')]                 # neither timed nor tracked: left out
+    s = summarize(r)
+    assert s['following_s'] == pytest.approx(80.0)
+    assert s['still_fraction'] == pytest.approx((0.5 * 60 + 0.1 * 20) / 80)
+    assert s['turning_fraction'] == pytest.approx((0.25 * 60 + 0.05 * 20) / 80)
+    assert s['mean_speed_mps'] == pytest.approx((0.1 * 60 + 0.3 * 20) / 80)
+    assert s['rtf'] == pytest.approx(300.0 / 100.0)
+    assert s['per_trial'][0]['still_fraction'] == 0.5
+    empty = summarize([TrialRecord(1, False, 'crashed')])
+    assert (empty['still_fraction'], empty['mean_speed_mps'], empty['rtf']) == (None, None, None)

@@ -106,3 +106,32 @@ def test_the_leg_to_the_block_spans_the_whole_drive_to_the_block(tmp_path):
     assert set(legs) == {TO_BLOCK, TO_DROPOFF}           # nothing driven is left out ('other')
     assert np.all(d['time'][legs == TO_DROPOFF] >= 150.0)
     assert t.leg_summaries()[TO_BLOCK]['samples'] == len(block)
+
+
+def test_motion_is_time_weighted_over_each_segments_samples():
+    t = TrialTracking()
+    t.start([(0.0, 0.0), (4.0, 0.0)], 'TravelToBlock', 0.0)
+    for k in range(11):                        # 10 s at 0.3 m/s
+        t.add(float(k), (0.3 * k, 0.0, 0.0))
+    t.start([(3.0, 0.0), (3.0, 2.0)], 'TravelToDropoff', 20.0)
+    for k in range(6):                         # 5 s turning on the spot, 0.3 rad/s
+        t.add(20.0 + k, (3.0, 0.0, 0.3 * k))
+    for k in range(1, 6):                      # then 5 s standing, 1 mm of noise, not turning
+        t.add(25.0 + k, (3.0 + 0.001 * (k % 2), 0.0, 1.5))
+    t.stop()
+    m = t.motion()
+    assert m['following_s'] == pytest.approx(20.0)            # the 10 s between the segments do not count
+    assert m['still_fraction'] == pytest.approx(10.0 / 20.0)
+    assert m['turning_fraction'] == pytest.approx(5.0 / 20.0)
+    assert m['mean_speed_mps'] == pytest.approx((3.0 + 0.005) / 20.0)
+    assert math.isnan(TrialTracking().motion()['still_fraction'])
+
+
+@pytest.mark.parametrize('name', ['alandr.trials.results', 'alandr.trials.report', 'alandr.trials.tracking',
+                                  'alandr.trials.processes', 'alandr.trials.shards'])
+def test_docstring_examples(name):
+    import doctest
+    import importlib
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f'{name} has no worked example'
+    assert result.failed == 0, f'{result.failed} docstring example(s) of {name} failed'

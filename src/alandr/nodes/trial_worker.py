@@ -397,6 +397,9 @@ class Worker:
         s = tracking.summary()
         record.tracking_mean_m, record.tracking_max_m, record.tracking_samples = s['mean_m'], s['max_m'], s['samples']
         record.tracking_legs = tracking.leg_summaries()
+        motion = tracking.motion()
+        record.following_s, record.still_fraction = motion['following_s'], motion['still_fraction']
+        record.turning_fraction, record.mean_speed_mps = motion['turning_fraction'], motion['mean_speed_mps']
         if s['samples']:
             name = f'seed_{record.seed}'
             try:

@@ -21,6 +21,10 @@ def _num(value, fmt='.1f', none='–'):
     return format(value, fmt)
 
 
+def _percent(fraction):
+    return _num(None if fraction is None else 100.0 * fraction) + (' %' if fraction is not None else '')
+
+
 def _pose(p):
     return '–' if not p else f'({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f})'
 
@@ -75,6 +79,10 @@ def render_report(summary, plots=()):
               f'| collision-free trials | {summary.get("collision_free_trials", "–")} of {n} |',
               f'| tracking error, mean of the trial means | {_num(summary.get("mean_tracking_error_m"), ".3f")} m |',
               f'| tracking error, largest | {_num(summary.get("max_tracking_error_m"), ".3f")} m |',
+              f'| following a path: standing still (of which turning in place) | '
+              f'{_percent(summary.get("still_fraction"))} ({_percent(summary.get("turning_fraction"))}) |',
+              f'| following a path: mean speed | {_num(summary.get("mean_speed_mps"), ".3f")} m/s |',
+              f'| real-time factor achieved (sim s / wall s) | {_num(summary.get("rtf"), ".2f")} |',
               f'| slowest state (median) | {summary.get("slowest_state") or "–"} |', '']
     states = _states(summary)
     if states:

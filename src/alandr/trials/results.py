@@ -52,6 +52,10 @@ class TrialRecord:
     tracking_max_m: float = None
     tracking_samples: int = 0
     tracking_legs: dict = dataclasses.field(default_factory=dict)     # leg -> {mean_m, max_m, samples}
+    following_s: float = None       # sim time the base followed a path (tracking.TrialTracking.motion)
+    still_fraction: float = None    # of following_s: standing (slower than 2 cm/s), turns in place included
+    turning_fraction: float = None  # of following_s: standing and turning in place
+    mean_speed_mps: float = None    # distance driven / following_s
     start: list = None              # robot start (x, y, yaw) in world
     block: list = None              # block start (x, y, yaw) in world
     job: int = 0                    # which parallel stack ran it
@@ -97,6 +101,21 @@ def _median(values):
     return statistics.median(values) if values else None
 
 
+def _motion(records):
+    """Over every trial, weighted by its time following a path: still_fraction, turning_fraction, mean_speed_mps;
+    and the real-time factor achieved, sim s / wall s of the goals (rtf)."""
+    moved = [r for r in records if r.following_s]
+    total = sum(r.following_s for r in moved)
+    timed = [r for r in records if r.sim_s is not None and r.wall_s]
+
+    def weighted(name):
+        return sum(getattr(r, name) * r.following_s for r in moved) / total if moved else None
+
+    return {'following_s': total if moved else None, 'still_fraction': weighted('still_fraction'),
+            'turning_fraction': weighted('turning_fraction'), 'mean_speed_mps': weighted('mean_speed_mps'),
+            'rtf': sum(r.sim_s for r in timed) / sum(r.wall_s for r in timed) if timed else None}
+
+
 def summarize(records, planned=None, meta=None):
     """The figures of results.json from a list of TrialRecord (in any order; sorted by seed in the output).
 
@@ -133,6 +152,7 @@ def summarize(records, planned=None, meta=None):
         'collision_trials': [r.seed for r in collided],
         'mean_tracking_error_m': (sum(r.tracking_mean_m for r in tracked) / len(tracked)) if tracked else None,
         'max_tracking_error_m': max((r.tracking_max_m for r in tracked), default=None),
+        **_motion(records),
         'state_median_s': state_medians,
         'state_mean_s': state_means,
         'slowest_state': slowest,

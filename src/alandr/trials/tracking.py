@@ -25,6 +25,8 @@ TASK_STATES = (('Initialise', TO_BLOCK), ('SurveyBlock', TO_BLOCK), ('SearchBloc
                ('LocateBlock', TO_BLOCK), ('TravelToDropoff', TO_DROPOFF), ('ReorientAtDropoff', TO_DROPOFF),
                ('Release', TO_DROPOFF))
 _STATE_LEGS = dict(TASK_STATES)
+STILL_SPEED_MPS = 0.02       # slower than this between two samples: the base stands (or turns on the spot)
+TURN_RATE_RADPS = 0.05       # a standing base turning faster than this turns in place
 CSV_COLUMNS = ('segment', 'leg', 'state', 'time', 'desired_x', 'desired_y', 'actual_x', 'actual_y', 'actual_yaw',
                'position_error', 'orientation_error')
 
@@ -80,6 +82,39 @@ class TrialTracking:
         if len(err) == 0:
             return {'mean_m': math.nan, 'max_m': math.nan, 'samples': 0}
         return {'mean_m': float(err.mean()), 'max_m': float(err.max()), 'samples': int(len(err))}
+
+    def motion(self):
+        """How the base moved while it followed a path: {'following_s', 'still_fraction', 'turning_fraction',
+        'mean_speed_mps'}, time-weighted over consecutive samples of each segment. A step slower than STILL_SPEED_MPS
+        is standing still (still_fraction); turning_fraction is the part of that time spent turning in place (faster
+        than TURN_RATE_RADPS). mean_speed_mps = distance / following_s. NaN fractions and speed without two samples.
+
+        >>> t = TrialTracking()
+        >>> t.start([(0.0, 0.0), (2.0, 0.0)], 'TravelToBlock', time=0.0)
+        >>> for k, pose in enumerate([(0, 0, 0), (0, 0, 0.5), (0.2, 0, 0.5), (0.4, 0, 0.5), (0.4, 0, 0.5)]):
+        ...     t.add(float(k), pose)
+        >>> m = t.motion(); m['following_s'], m['still_fraction'], m['turning_fraction'], round(m['mean_speed_mps'], 3)
+        (4.0, 0.5, 0.25, 0.1)
+        """
+        total = still = turning = distance = 0.0
+        for segment in self.segments:
+            rows = segment['log'].rows
+            for a, b in zip(rows, rows[1:]):
+                dt = b['time'] - a['time']
+                if dt <= 0.0:
+                    continue
+                step = math.hypot(b['actual_x'] - a['actual_x'], b['actual_y'] - a['actual_y'])
+                total += dt
+                distance += step
+                if step < STILL_SPEED_MPS * dt:
+                    still += dt
+                    turn = abs(math.remainder(b['actual_yaw'] - a['actual_yaw'], 2.0 * math.pi))
+                    turning += dt if turn > TURN_RATE_RADPS * dt else 0.0
+        if total <= 0.0:
+            return {'following_s': 0.0, 'still_fraction': math.nan, 'turning_fraction': math.nan,
+                    'mean_speed_mps': math.nan}
+        return {'following_s': total, 'still_fraction': still / total, 'turning_fraction': turning / total,
+                'mean_speed_mps': distance / total}
 
     def leg_summaries(self):
         return {leg: self.summary(leg) for leg in (TO_BLOCK, TO_DROPOFF, OTHER) if self.summary(leg)['samples']}
