@@ -109,8 +109,8 @@ class OccupancyMap:
         self._unrotated('known_extent')
         x0, y0 = self.origin[:2]
         r = self.resolution
-        return (x0 + cols.min() * r - margin_m, x0 + (cols.max() + 1) * r + margin_m,
-                y0 + rows.min() * r - margin_m, y0 + (rows.max() + 1) * r + margin_m)
+        c0, c1, r0, r1 = int(cols.min()), int(cols.max()) + 1, int(rows.min()), int(rows.max()) + 1
+        return (x0 + c0 * r - margin_m, x0 + c1 * r + margin_m, y0 + r0 * r - margin_m, y0 + r1 * r + margin_m)
 
     def trinary(self, occupied=65, free=25):
         """-1 / 0 / 100 array: value >= occupied -> 100, 0 <= value <= free -> 0, anything else -> -1."""
