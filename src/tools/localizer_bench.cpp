@@ -34,6 +34,7 @@
 #include "alandr/io/carmen.h"
 #include "alandr/localization/localizer.h"
 #include "alandr/localization/reference_map.h"
+#include "alandr/localization/sparse_log_params.h"
 #include "alandr/maps/map_file.h"
 #include "bench_common.h"
 
@@ -43,34 +44,6 @@ using alandr::Pose2D;
 using alandr::localization::LocalizerParams;
 
 constexpr double LOST_DISTANCE_M = 1.0;
-
-/// The bench's parameters: tuned for sparse real logs (scans 0.5-0.8 m / 15-20 deg apart, 1 deg beams), where every
-/// scan is an update and the odometry noise must cover the wheel slip between scans.
-LocalizerParams benchParams()
-{
-  LocalizerParams p;
-  p.min_particles = 1000;
-  p.max_particles = 5000;
-  p.update_min_d = 0.0;
-  p.update_min_a = 0.0;
-  p.resample_interval = 1;
-  p.recovery_alpha_slow = 0.001;
-  p.recovery_alpha_fast = 0.1;
-  p.laser_model_type = "likelihood_field_prob";
-  p.laser_max_beams = 60;
-  p.laser_z_hit = 0.9;
-  p.laser_z_rand = 0.1;
-  p.laser_sigma_hit = 0.2;
-  p.laser_likelihood_max_dist = 2.0;
-  // 1 deg beams reaching several metres average the field's half-cell staircase out on these logs (same accuracy
-  // with and without), so the cheaper nearest-cell lookup is used here.
-  p.laser_likelihood_interpolate = false;
-  p.odom_alpha1 = 0.1;
-  p.odom_alpha2 = 0.05;
-  p.odom_alpha3 = 0.05;
-  p.odom_alpha4 = 0.05;
-  return p;
-}
 
 /// Sets one field by its amcl name; returns false for an unknown name or a malformed value.
 bool setParam(LocalizerParams& p, const std::string& name, const std::string& value)
@@ -312,7 +285,7 @@ int main(int argc, char** argv)
   std::string carmen_path, out_dir;
   std::vector<unsigned> seeds = {42};
   bool seed_given = false, seeds_given = false;
-  LocalizerParams params = benchParams();
+  LocalizerParams params = alandr::localization::sparseLogParams();
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];

@@ -13,6 +13,7 @@
 
 #include "alandr/localization/localizer.h"
 #include "alandr/localization/reference_map.h"
+#include "alandr/localization/sparse_log_params.h"
 
 namespace
 {
@@ -157,32 +158,6 @@ LocalizerParams trackingParams()
   return p;
 }
 
-/// localizer_bench's settings (benchParams() in src/tools/localizer_bench.cpp): sparse real logs, every scan an
-/// update, the odometry noise covering the wheel slip between scans.
-LocalizerParams sparseLogParams()
-{
-  LocalizerParams p;
-  p.min_particles = 1000;
-  p.max_particles = 5000;
-  p.update_min_d = 0.0;
-  p.update_min_a = 0.0;
-  p.resample_interval = 1;
-  p.recovery_alpha_slow = 0.001;
-  p.recovery_alpha_fast = 0.1;
-  p.laser_model_type = "likelihood_field_prob";
-  p.laser_max_beams = 60;
-  p.laser_z_hit = 0.9;
-  p.laser_z_rand = 0.1;
-  p.laser_sigma_hit = 0.2;
-  p.laser_likelihood_max_dist = 2.0;
-  p.laser_likelihood_interpolate = false;
-  p.odom_alpha1 = 0.1;
-  p.odom_alpha2 = 0.05;
-  p.odom_alpha3 = 0.05;
-  p.odom_alpha4 = 0.05;
-  return p;
-}
-
 /// The turn-on-the-spot stretch of issue 18 at a sparse log's rate (0.5 m between scans): the robot drives into the
 /// top left corner of room() (walls 0.5 m to the left and 0.75 m above, the obstacle at x 0-0.9, y 4.0-4.4 below to
 /// the right; median range 0.5-1.3 m while turning), turns on the spot for ten scans by +-20-60 deg each while the
@@ -284,7 +259,7 @@ TEST(Localizer, TurningOnTheSpotWhileTheBaseDriftsKeepsTheRobot)
   // sideways while it turns is not covered; the estimate lags, then jumps to another fit 0.66-0.76 m away (seed 3;
   // seeds 1-40: max error median 0.16 m, worst 0.76 m). With the slip in a random direction: 0.05 m, worst 0.12 m.
   const OccupancyMap map = room();
-  const LocalizerParams params = sparseLogParams();
+  const LocalizerParams params = alandr::localization::sparseLogParams();
   for (unsigned seed = 1; seed <= 5; ++seed)
   {
     std::mt19937 rng(100 + seed);
