@@ -1,7 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """localizer_bench --seeds A..B: one line per seed as --seed prints it, then the worst of each headline figure."""
 import json
-import os
 import pathlib
 import subprocess
 
@@ -11,25 +10,20 @@ DATA = pathlib.Path(__file__).resolve().parents[1] / 'data' / 'carmen_clean.log'
 FIGURES = ['ate_rmse_m', 'max_error_m', 'lost_fraction', 'ms_per_update_mean']
 
 
-def localizer_bench():
-    dirs = [os.path.join(p, 'lib', 'alandr') for p in os.environ.get('CMAKE_PREFIX_PATH', '').split(':') if p]
-    dirs.append(str(DATA.parents[2] / '.ws' / 'devel' / 'lib' / 'alandr'))
-    for d in dirs:
-        if os.access(os.path.join(d, 'localizer_bench'), os.X_OK):
-            return os.path.join(d, 'localizer_bench')
-    pytest.fail('localizer_bench is not built (make build): looked in %s' % dirs)
+@pytest.fixture
+def run(package_binary):
+    bench = package_binary('localizer_bench')
 
-
-def run(*args):
-    return subprocess.run([localizer_bench(), '--carmen', str(DATA), *args], capture_output=True, text=True,
-                          timeout=120)
+    def run_bench(*args):
+        return subprocess.run([bench, '--carmen', str(DATA), *args], capture_output=True, text=True, timeout=120)
+    return run_bench
 
 
 def without_timing(line):
     return {k: v for k, v in line.items() if k not in ('ms_per_update_mean', 'wall_s')}
 
 
-def test_seeds_print_each_seed_as_seed_does_then_the_worst(tmp_path):
+def test_seeds_print_each_seed_as_seed_does_then_the_worst(run, tmp_path):
     many = run('--seeds', '2..4', '--out', str(tmp_path / 'many'))
     assert many.returncode == 0, many.stderr
     lines = [json.loads(x) for x in many.stdout.strip().splitlines()]
@@ -51,7 +45,7 @@ def test_seeds_print_each_seed_as_seed_does_then_the_worst(tmp_path):
         assert summary['worst'][name + '_seed'] == worst['seed']
 
 
-def test_without_seeds_one_line_with_the_default_seed():
+def test_without_seeds_one_line_with_the_default_seed(run):
     one = run()
     assert one.returncode == 0, one.stderr
     lines = one.stdout.strip().splitlines()
@@ -61,7 +55,7 @@ def test_without_seeds_one_line_with_the_default_seed():
 
 @pytest.mark.parametrize('args', [['--seeds', '4..2'], ['--seeds', '1-5'], ['--seeds', '1..'], ['--seeds', 'a..b'],
                                   ['--seeds', '1..5', '--seed', '3']])
-def test_bad_seed_ranges_are_refused(args):
+def test_bad_seed_ranges_are_refused(run, args):
     bad = run(*args)
     assert bad.returncode == 2
     assert 'usage' in bad.stderr

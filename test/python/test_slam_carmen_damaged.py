@@ -137,20 +137,11 @@ def test_main_on_damaged_inputs_exits_nonzero_only_when_nothing_is_usable(tmp_pa
     assert 'no FLASER records' in capsys.readouterr().err
 
 
-def slam_bench():
-    dirs = [os.path.join(p, 'lib', 'alandr') for p in os.environ.get('CMAKE_PREFIX_PATH', '').split(':') if p]
-    dirs.append(str(DATA.parents[1] / '.ws' / 'devel' / 'lib' / 'alandr'))
-    for d in dirs:
-        if os.access(os.path.join(d, 'slam_bench'), os.X_OK):
-            return os.path.join(d, 'slam_bench')
-    pytest.fail('slam_bench is not built (make build): looked in %s' % dirs)
-
-
 @pytest.mark.parametrize('name', ['damaged', 'cut_gzip'])
-def test_both_readers_accept_the_same_scans_and_count_the_same_skipped_lines(name, tmp_path):
+def test_both_readers_accept_the_same_scans_and_count_the_same_skipped_lines(name, tmp_path, package_binary):
     path = str(DAMAGED) if name == 'damaged' else cut_gzip(tmp_path / 'cut.log.gz', 0.6)
-    run = subprocess.run([slam_bench(), '--carmen', path, '--out', str(tmp_path / 'out')], capture_output=True,
-                         text=True, timeout=60)
+    run = subprocess.run([package_binary('slam_bench'), '--carmen', path, '--out', str(tmp_path / 'out')],
+                         capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     bench = json.loads(run.stdout.strip().splitlines()[-1])
     log = read_carmen_file(path)
