@@ -28,6 +28,8 @@ laser_likelihood_max_dist: 2.0   # m
 laser_min_range: -1.0        # m, <= 0: the scan's range_min
 laser_max_range: -1.0        # m, <= 0: the scan's range_max
 laser_likelihood_interpolate: true   # not in amcl: bilinear lookup between cell centres
+laser_outlier_drop: 0.0      # not in amcl: ride through scans whose best fit drops this far per beam (0: off; logs: 1.5)
+laser_outlier_max_scans: 10  # not in amcl: at most this many such scans in a row, then they are believed
 
 # Odometry model (sample_motion_model_odometry)
 odom_model_type: diff
@@ -35,3 +37,5 @@ odom_alpha1: 0.1             # rotation noise from rotation
 odom_alpha2: 0.05            # rotation noise from translation
 odom_alpha3: 0.05            # translation noise from translation
 odom_alpha4: 0.05            # translation noise from rotation
+odom_outlier_fraction: 0.0   # not in amcl: share of particles placed anywhere near the odometry's move (0: off; logs: 0.05)
+odom_outlier_radius_gain: 2.0  # not in amcl: their disc's radius per m of reported translation (at least 0.05 m)

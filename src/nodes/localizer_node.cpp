@@ -100,10 +100,14 @@ void LocalizerNode::readParameters()
   private_nh_.param("laser_max_range", p.laser_max_range, p.laser_max_range);
   private_nh_.param("laser_likelihood_interpolate", p.laser_likelihood_interpolate, p.laser_likelihood_interpolate);
   private_nh_.param("laser_sigma_hit_max", p.laser_sigma_hit_max, p.laser_sigma_hit_max);
+  private_nh_.param("laser_outlier_drop", p.laser_outlier_drop, p.laser_outlier_drop);
+  private_nh_.param("laser_outlier_max_scans", p.laser_outlier_max_scans, p.laser_outlier_max_scans);
   private_nh_.param("odom_alpha1", p.odom_alpha1, p.odom_alpha1);
   private_nh_.param("odom_alpha2", p.odom_alpha2, p.odom_alpha2);
   private_nh_.param("odom_alpha3", p.odom_alpha3, p.odom_alpha3);
   private_nh_.param("odom_alpha4", p.odom_alpha4, p.odom_alpha4);
+  private_nh_.param("odom_outlier_fraction", p.odom_outlier_fraction, p.odom_outlier_fraction);
+  private_nh_.param("odom_outlier_radius_gain", p.odom_outlier_radius_gain, p.odom_outlier_radius_gain);
   std::string odom_model = "diff";
   private_nh_.param("odom_model_type", odom_model, odom_model);
   if (odom_model != "diff" && odom_model != "diff-corrected")

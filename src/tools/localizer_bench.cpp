@@ -34,7 +34,7 @@
 #include "alandr/io/carmen.h"
 #include "alandr/localization/localizer.h"
 #include "alandr/localization/reference_map.h"
-#include "alandr/localization/sparse_log_params.h"
+#include "alandr/localization/real_log_params.h"
 #include "alandr/maps/map_file.h"
 #include "bench_common.h"
 
@@ -66,17 +66,21 @@ bool setParam(LocalizerParams& p, const std::string& name, const std::string& va
       {"laser_min_range", &p.laser_min_range},
       {"laser_max_range", &p.laser_max_range},
       {"laser_sigma_hit_max", &p.laser_sigma_hit_max},
+      {"laser_outlier_drop", &p.laser_outlier_drop},
       {"resample_min_ess", &p.resample_min_ess},
       {"odom_alpha1", &p.odom_alpha1},
       {"odom_alpha2", &p.odom_alpha2},
       {"odom_alpha3", &p.odom_alpha3},
       {"odom_alpha4", &p.odom_alpha4},
+      {"odom_outlier_fraction", &p.odom_outlier_fraction},
+      {"odom_outlier_radius_gain", &p.odom_outlier_radius_gain},
   };
   std::map<std::string, int*> ints = {
       {"min_particles", &p.min_particles},
       {"max_particles", &p.max_particles},
       {"resample_interval", &p.resample_interval},
       {"laser_max_beams", &p.laser_max_beams},
+      {"laser_outlier_max_scans", &p.laser_outlier_max_scans},
   };
   if (name == "laser_model_type")
   {
@@ -144,7 +148,10 @@ bool parseSeedRange(const std::string& text, std::vector<unsigned>& seeds)
 struct RunResult
 {
   unsigned seed = 0;
-  int updates = 0, rejected = 0;
+  int updates = 0, rejected = 0, recovery_updates = 0, outlier_scans = 0;
+  std::vector<double> fit_drop;  ///< reference_fit - best_fit per update
+  double fit_drop_p99 = 0.0, fit_drop_max = 0.0;
+  long random_particles = 0;
   double ate_rmse_m = 0.0, ate_aligned_rmse_m = 0.0, median_error_m = 0.0, max_error_m = 0.0;
   double heading_rmse_deg = 0.0, lost_fraction = 0.0, ms_per_update_mean = 0.0, particles_mean = 0.0, wall_s = 0.0;
   std::vector<Pose2D> estimate;
@@ -187,6 +194,13 @@ RunResult runSeed(const alandr::io::CarmenLog& log, const alandr::maps::Occupanc
       ++r.updates;
       cpu_total += dt;
       particles_total += outcome.particles;
+      r.recovery_updates += outcome.random_particles > 0 ? 1 : 0;
+      r.random_particles += outcome.random_particles;
+      r.outlier_scans += outcome.outlier_scan ? 1 : 0;
+      if (outcome.reference_fit != 0.0)
+      {
+        r.fit_drop.push_back(outcome.reference_fit - outcome.best_fit);
+      }
     }
     else if (outcome.status == alandr::localization::ScanOutcome::Status::REJECTED)
     {
@@ -217,6 +231,9 @@ RunResult runSeed(const alandr::io::CarmenLog& log, const alandr::maps::Occupanc
   r.lost_fraction = static_cast<double>(lost) / r.estimate.size();
   r.ms_per_update_mean = r.updates ? 1e3 * cpu_total / r.updates : 0.0;
   r.particles_mean = r.updates ? particles_total / r.updates : 0.0;
+  std::sort(r.fit_drop.begin(), r.fit_drop.end());
+  r.fit_drop_p99 = r.fit_drop.empty() ? 0.0 : r.fit_drop[r.fit_drop.size() * 99 / 100];
+  r.fit_drop_max = r.fit_drop.empty() ? 0.0 : r.fit_drop.back();
   return r;
 }
 
@@ -231,11 +248,14 @@ std::string runJson(const std::string& carmen_path, const alandr::io::CarmenLog&
        << ", \"ate_aligned_rmse_m\": " << r.ate_aligned_rmse_m << ", \"median_error_m\": " << r.median_error_m
        << ", \"max_error_m\": " << r.max_error_m << ", \"heading_rmse_deg\": " << r.heading_rmse_deg
        << ", \"lost_fraction\": " << r.lost_fraction << ", \"ms_per_update_mean\": " << r.ms_per_update_mean
-       << ", \"particles_mean\": " << r.particles_mean << ", \"wall_s\": " << r.wall_s << ", \"map_cells\": ["
-       << map.width << ", " << map.height << "], \"seed\": " << r.seed << ", \"laser_model_type\": \""
-       << params.laser_model_type << "\", \"min_particles\": " << params.min_particles
-       << ", \"max_particles\": " << params.max_particles << ", \"laser_max_beams\": " << params.laser_max_beams
-       << ", \"laser_sigma_hit\": " << params.laser_sigma_hit << ", " << alandr::io::carmenSkippedJson(log) << "}";
+       << ", \"particles_mean\": " << r.particles_mean << ", \"recovery_updates\": " << r.recovery_updates
+       << ", \"random_particles_total\": " << r.random_particles << ", \"outlier_scans\": " << r.outlier_scans
+       << ", \"fit_drop_p99\": " << r.fit_drop_p99 << ", \"fit_drop_max\": " << r.fit_drop_max
+       << ", \"wall_s\": " << r.wall_s << ", \"map_cells\": [" << map.width << ", " << map.height
+       << "], \"seed\": " << r.seed << ", \"laser_model_type\": \"" << params.laser_model_type
+       << "\", \"min_particles\": " << params.min_particles << ", \"max_particles\": " << params.max_particles
+       << ", \"laser_max_beams\": " << params.laser_max_beams << ", \"laser_sigma_hit\": " << params.laser_sigma_hit
+       << ", " << alandr::io::carmenSkippedJson(log) << "}";
   return json.str();
 }
 
@@ -285,7 +305,7 @@ int main(int argc, char** argv)
   std::string carmen_path, out_dir;
   std::vector<unsigned> seeds = {42};
   bool seed_given = false, seeds_given = false;
-  LocalizerParams params = alandr::localization::sparseLogParams();
+  LocalizerParams params = alandr::localization::realLogParams();
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The ROS-free localiser end to end on a synthetic room: tracking with drifting odometry, turning on the spot while the
-// base slides (issue 18), global localisation, update gating, and scans with NaN / inf / wrong length / out-of-range
+// The ROS-free localiser end to end on a synthetic room and corridor: tracking with drifting odometry, turning on the
+// spot while the base slides, odometry that reports driving on while the base backs up, scans from elsewhere in a
+// dense drive (issue 18), global localisation, update gating, and scans with NaN / inf / wrong length / out-of-range
 // values and time going backwards. Plus the reference map builder of the bench.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -13,7 +15,7 @@
 
 #include "alandr/localization/localizer.h"
 #include "alandr/localization/reference_map.h"
-#include "alandr/localization/sparse_log_params.h"
+#include "alandr/localization/real_log_params.h"
 
 namespace
 {
@@ -211,6 +213,56 @@ TurnCase turnOnTheSpot(std::mt19937& rng, double drift_m)
   return c;
 }
 
+/// A 24 m x 3 m corridor (0.05 m cells) with door niches and boxes at irregular places along it, so that a position
+/// along it is told by what is near, as in a building's hallway.
+OccupancyMap corridor()
+{
+  OccupancyMap map;
+  map.resolution = 0.05;
+  map.origin = Pose2D(-1.0, -1.0, 0.0);
+  map.width = 500;
+  map.height = 100;
+  map.data.assign(static_cast<size_t>(map.width) * map.height, 0);
+  fillBox(map, -1.0, -1.0, 23.95, -0.5);  // the walls: y -0.5 and 2.5 (1 m of solid behind them, for the niches)
+  fillBox(map, -1.0, 2.5, 23.95, 3.95);
+  fillBox(map, -1.0, -1.0, -0.5, 3.95);
+  fillBox(map, 23.5, -1.0, 23.95, 3.95);
+  const std::vector<std::pair<double, double>> niches_low = {{1.5, 2.4}, {6.2, 7.0}, {12.8, 13.9}, {19.1, 19.8}};
+  const std::vector<std::pair<double, double>> niches_high = {{3.6, 4.6}, {9.4, 10.1}, {16.0, 17.2}, {21.3, 22.0}};
+  for (const auto& n : niches_low)
+  {
+    for (int cy = 0; cy < map.height; ++cy)  // clear the niche: 0.4 m deep into the lower wall
+    {
+      for (int cx = 0; cx < map.width; ++cx)
+      {
+        const Eigen::Vector2d c = map.cellCenter(cx, cy);
+        if (c.x() >= n.first && c.x() <= n.second && c.y() >= -0.9 && c.y() < -0.5)
+        {
+          map.data[static_cast<size_t>(cy) * map.width + cx] = 0;
+        }
+      }
+    }
+  }
+  for (const auto& n : niches_high)
+  {
+    for (int cy = 0; cy < map.height; ++cy)
+    {
+      for (int cx = 0; cx < map.width; ++cx)
+      {
+        const Eigen::Vector2d c = map.cellCenter(cx, cy);
+        if (c.x() >= n.first && c.x() <= n.second && c.y() > 2.5 && c.y() <= 2.9)
+        {
+          map.data[static_cast<size_t>(cy) * map.width + cx] = 0;
+        }
+      }
+    }
+  }
+  fillBox(map, 5.0, -0.5, 5.4, 0.0);
+  fillBox(map, 11.0, 2.0, 11.6, 2.5);
+  fillBox(map, 18.0, -0.5, 18.3, 0.2);
+  return map;
+}
+
 RangeScan noisy(RangeScan scan, std::mt19937& rng, double sigma)
 {
   std::normal_distribution<double> n(0.0, sigma);
@@ -259,7 +311,7 @@ TEST(Localizer, TurningOnTheSpotWhileTheBaseDriftsKeepsTheRobot)
   // sideways while it turns is not covered; the estimate lags, then jumps to another fit 0.66-0.76 m away (seed 3;
   // seeds 1-40: max error median 0.16 m, worst 0.76 m). With the slip in a random direction: 0.05 m, worst 0.12 m.
   const OccupancyMap map = room();
-  const LocalizerParams params = alandr::localization::sparseLogParams();
+  const LocalizerParams params = alandr::localization::realLogParams();
   for (unsigned seed = 1; seed <= 5; ++seed)
   {
     std::mt19937 rng(100 + seed);
@@ -293,6 +345,97 @@ TEST(Localizer, TurningOnTheSpotWhileTheBaseDriftsKeepsTheRobot)
     EXPECT_LT(max_err, 0.3) << "filter seed " << seed << ", scan " << worst_scan << " (turns: scans " << c.turn_begin
                             << "-" << c.turn_end - 1 << ")";
   }
+}
+
+/// A drive along corridor() from x = 0.5 at 10 Hz, `step` m per scan; scans for which `odd` is true are seen from
+/// `elsewhere` instead (a glitch); the odometry is 2 % long with a little heading noise. With `reverse`, the base backs
+/// up for scans [60, 72) while the odometry reports driving on (Freiburg 079 around scan 840).
+struct CorridorRun
+{
+  double max_err = 0.0;
+  size_t worst_scan = 0;
+  std::vector<size_t> outlier_scans;
+};
+
+CorridorRun corridorDrive(const LocalizerParams& params, unsigned seed, int scans, double step, bool reverse,
+                          const std::function<bool(size_t)>& odd, const Pose2D& elsewhere)
+{
+  const OccupancyMap map = corridor();
+  std::mt19937 rng(200 + seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Pose2D> truth = {Pose2D(0.5, 1.0, 0.0)}, odom = {Pose2D(2.0, 1.0, -0.3)};
+  for (int i = 0; i < scans; ++i)
+  {
+    const bool back = reverse && i >= 60 && i < 72;
+    truth.push_back(compose(truth.back(), Pose2D(back ? -step : step, 0.0, 0.0)));
+    odom.push_back(compose(odom.back(), Pose2D(step * 1.02, 0.0, 0.005 * n(rng))));
+  }
+  Localizer loc(map, params, std::mt19937(seed));
+  loc.setInitialPose(truth[0], Eigen::Vector3d(0.0025, 0.0025, 0.0004).asDiagonal());
+  CorridorRun run;
+  for (size_t i = 0; i < truth.size(); ++i)
+  {
+    const Pose2D seen = odd(i) ? compose(truth[i], elsewhere) : truth[i];
+    const ScanOutcome out = loc.processScan(noisy(simulate(map, seen, 0.1 * i, 180), rng, 0.01), odom[i]);
+    EXPECT_EQ(out.status, ScanOutcome::Status::UPDATED) << out.message;
+    const double err = std::hypot(out.pose.x - truth[i].x, out.pose.y - truth[i].y);
+    if (err > run.max_err)
+    {
+      run.max_err = err;
+      run.worst_scan = i;
+    }
+    if (out.outlier_scan)
+    {
+      run.outlier_scans.push_back(i);
+    }
+  }
+  return run;
+}
+
+TEST(Localizer, OdometryDrivingOnWhileTheBaseBacksUpIsOvertaken)
+{
+  // Issue 18, Freiburg 079: for 12 scans the wheels report 0.1 m forward per scan while the base backs up 0.1 m. The
+  // odometry model alone cannot reach a pose 2.4 m behind its prediction; the 5 % of outlier particles can.
+  const auto none = [](size_t) { return false; };
+  LocalizerParams without = alandr::localization::realLogParams();
+  without.odom_outlier_fraction = 0.0;
+  for (unsigned seed = 1; seed <= 5; ++seed)
+  {
+    const CorridorRun run = corridorDrive(alandr::localization::realLogParams(), seed, 150, 0.1, true, none, Pose2D());
+    EXPECT_LT(run.max_err, 0.4) << "seed " << seed << ", scan " << run.worst_scan;
+    EXPECT_TRUE(run.outlier_scans.empty()) << "seed " << seed << ": these scans fit, near the outlier particles";
+    EXPECT_GT(corridorDrive(without, seed, 150, 0.1, true, none, Pose2D()).max_err, 1.0)
+        << "seed " << seed << ": without outlier particles the estimate follows the odometry";
+  }
+}
+
+TEST(Localizer, ScansFromElsewhereInADenseDriveAreRiddenThrough)
+{
+  // Issue 18, dense logs: eight scans (0.8 s at 10 Hz) are seen from 6 m further down the corridor, 0.6 m to the left
+  // and turned 0.2 rad (a reference glitch, or a person in front of the laser). Believed, they pull the outlier
+  // particles 0.5-0.8 m along; ridden through, the estimate follows the odometry and stays within centimetres.
+  const auto glitch = [](size_t i) { return i >= 150 && i < 158; };
+  const Pose2D elsewhere(6.0, 0.6, 0.2);
+  LocalizerParams believe = alandr::localization::realLogParams();
+  believe.laser_outlier_drop = 0.0;
+  for (unsigned seed = 1; seed <= 5; ++seed)
+  {
+    const CorridorRun run =
+        corridorDrive(alandr::localization::realLogParams(), seed, 250, 0.05, false, glitch, elsewhere);
+    EXPECT_LT(run.max_err, 0.05) << "seed " << seed << ", scan " << run.worst_scan;
+    EXPECT_EQ(run.outlier_scans, std::vector<size_t>({150, 151, 152, 153, 154, 155, 156, 157})) << "seed " << seed;
+    EXPECT_GT(corridorDrive(believe, seed, 250, 0.05, false, glitch, elsewhere).max_err, 0.3) << "seed " << seed;
+  }
+  // A run of odd scans longer than laser_outlier_max_scans is believed from then on: the robot may have been carried
+  // off, and recovery must see it.
+  const auto carried_off = [](size_t i) { return i >= 150; };
+  const CorridorRun run =
+      corridorDrive(alandr::localization::realLogParams(), 1, 200, 0.05, false, carried_off, elsewhere);
+  const int max_scans = alandr::localization::realLogParams().laser_outlier_max_scans;
+  ASSERT_GE(run.outlier_scans.size(), static_cast<size_t>(max_scans));
+  EXPECT_EQ(run.outlier_scans.front(), 150u);
+  EXPECT_EQ(run.outlier_scans[max_scans - 1], 150u + max_scans - 1);
+  EXPECT_LT(run.outlier_scans.size(), 2u * max_scans) << "after the run the scans are believed, not gated again";
 }
 
 TEST(Localizer, GatingFollowsOdometryAndNoMotionUpdateForcesAnUpdate)

@@ -5,6 +5,7 @@
 // sin(2 mu) e^(-2 s1^2) / 2, and by Stein's lemma Cov(cos phi, phi) = -s1^2 sin(mu) e^(-s1^2/2).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -194,4 +195,40 @@ TEST(OdometryMotionModel, SampleAllMatchesSampleAndIsReproducible)
     EXPECT_DOUBLE_EQ(a[i].pose.y, b[i].pose.y);
     EXPECT_DOUBLE_EQ(a[i].pose.theta, b[i].pose.theta);
   }
+}
+
+TEST(OdometryMotionModel, OutliersFillADiscAroundTheParticleAtTheirShare)
+{
+  OdometryMotionParams params;
+  params.alpha1 = params.alpha2 = params.alpha3 = params.alpha4 = 0.0;  // the increment itself, exactly
+  params.outlier_fraction = 0.1;
+  params.outlier_radius_gain = 2.0;
+  const OdometryMotionModel model(params);
+  const Pose2D prev(0, 0, 0), now(0.3, 0.0, 0.2);  // 0.3 m ahead: outliers within 0.6 m of the start
+  std::vector<Particle> particles(20000);
+  std::mt19937 rng(3);
+  model.sampleAll(particles, prev, now, rng);
+  int outliers = 0, behind = 0;
+  for (const Particle& p : particles)
+  {
+    EXPECT_NEAR(p.pose.theta, 0.2, 1e-12) << "every sample turns as the odometry says";
+    if (std::hypot(p.pose.x - 0.3, p.pose.y) > 1e-9)
+    {
+      ++outliers;
+      EXPECT_LE(std::hypot(p.pose.x, p.pose.y), 0.6 + 1e-12);
+      behind += p.pose.x < 0.0;
+    }
+  }
+  EXPECT_NEAR(outliers / 20000.0, 0.1, 0.01);
+  EXPECT_NEAR(behind / static_cast<double>(outliers), 0.5, 0.05) << "as many backwards as forwards";
+  // A reported turn in place still gets a disc of OUTLIER_MIN_RADIUS_M.
+  std::vector<Particle> turning(2000);
+  model.sampleAll(turning, prev, Pose2D(0, 0, 1.0), rng);
+  double farthest = 0.0;
+  for (const Particle& p : turning)
+  {
+    farthest = std::max(farthest, std::hypot(p.pose.x, p.pose.y));
+  }
+  EXPECT_GT(farthest, 0.8 * alandr::localization::OUTLIER_MIN_RADIUS_M);
+  EXPECT_LE(farthest, alandr::localization::OUTLIER_MIN_RADIUS_M + 1e-12);
 }

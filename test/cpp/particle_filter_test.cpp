@@ -255,6 +255,32 @@ TEST(ParticleFilter, UpdateWeightsByLikelihoodWithoutUnderflow)
   }
 }
 
+TEST(ParticleFilter, ARefusedUpdateLeavesWeightsAndRecoveryAsTheyWere)
+{
+  ParticleFilterParams params;
+  params.kld = kldParams(3, 3);
+  params.recovery.alpha_slow = 0.001;
+  params.recovery.alpha_fast = 0.1;
+  ParticleFilter pf(params);
+  pf.setParticles({{Pose2D(0, 0, 0), 1.0}, {Pose2D(1, 0, 0), 1.0}, {Pose2D(2, 0, 0), 2.0}});
+  pf.update([](const Pose2D&) { return -1.0; });
+  const double w_fast = pf.recovery().wFast();
+  double seen = 0.0;
+  const SensorUpdateStats stats = pf.update([](const Pose2D& p) { return -5.0 - p.x; }, 1.0, true,
+                                            [&seen](double max_ll)
+                                            {
+                                              seen = max_ll;
+                                              return false;
+                                            });
+  EXPECT_FALSE(stats.accepted);
+  EXPECT_DOUBLE_EQ(seen, -5.0) << "the test sees the best particle's log likelihood";
+  EXPECT_DOUBLE_EQ(stats.max_log_likelihood, -5.0);
+  EXPECT_NEAR(pf.particles()[0].weight, 0.25, 1e-12);
+  EXPECT_NEAR(pf.particles()[2].weight, 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(pf.recovery().wFast(), w_fast);
+  EXPECT_TRUE(pf.update([](const Pose2D&) { return -1.0; }, 1.0, true, [](double) { return true; }).accepted);
+}
+
 TEST(ParticleFilter, KldResamplingAdaptsTheParticleCount)
 {
   ParticleFilterParams params;

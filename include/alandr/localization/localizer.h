@@ -60,11 +60,19 @@ struct LocalizerParams
   /// m; not in amcl: upper bound of the annealed sigma of likelihood_field_prob (see processScan); <= laser_sigma_hit
   /// turns annealing off.
   double laser_sigma_hit_max = -1.0;
+  /// Not in amcl: a scan whose best particle fits worse than the running reference fit by more than this (mean log
+  /// likelihood per beam, likelihood_field_prob only) is an outlier scan: a person in front of the laser, a glitch.
+  /// It is ridden through on the odometry (no reweighting, no resampling, recovery not fed), for at most
+  /// laser_outlier_max_scans in a row, after which the filter believes the scans again. 0: off.
+  double laser_outlier_drop = 0.0;
+  int laser_outlier_max_scans = 10;
   // Odometry model
   double odom_alpha1 = 0.2;
   double odom_alpha2 = 0.2;
   double odom_alpha3 = 0.2;
   double odom_alpha4 = 0.2;
+  double odom_outlier_fraction = 0.0;     ///< not in amcl: motion_model.h, OdometryMotionParams::outlier_fraction
+  double odom_outlier_radius_gain = 2.0;  ///< not in amcl: OdometryMotionParams::outlier_radius_gain
 };
 
 /// Throws std::invalid_argument naming the first parameter out of range.
@@ -98,6 +106,9 @@ struct ScanOutcome
   int beams_used = 0;
   int particles = 0;              ///< particles after this scan
   double likelihood_scale = 1.0;  ///< annealing factor (sigma_hit / sigma_eff)^2 applied at this update
+  double best_fit = 0.0;          ///< the best particle's mean log likelihood per beam (unscaled)
+  double reference_fit = 0.0;     ///< the running reference of best_fit (laser_outlier_drop)
+  bool outlier_scan = false;      ///< ridden through as an outlier scan: weights and particles' fit not changed
   double w_slow = 0.0;            ///< recovery monitor's long-term average of the per-beam likelihood
   double w_fast = 0.0;            ///< and its short-term average (random particles while w_fast < w_slow)
   Pose2D pose;                    ///< map -> base_link at the scan
@@ -162,6 +173,8 @@ private:
   /// The annealing scale of the log likelihood (1 once converged); updates converged_.
   double annealingScale();
   void resampleIfDue(const SensorUpdateStats& stats, double scale, ScanOutcome& out);
+  /// Whether a scan whose best particle fits `best_fit` per beam is applied (laser_outlier_drop).
+  bool acceptFit(double best_fit);
   void ensureField(double max_range);
   void estimate();
   void roughen(double sigma);
@@ -185,7 +198,10 @@ private:
   Pose2D pose_;
   Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();
   Pose2D map_to_odom_;
-  bool converged_ = false;  ///< the set was compact (localised) at the last update
+  bool converged_ = false;      ///< the set was compact (localised) at the last update
+  double reference_fit_ = 0.0;  ///< running average of the best per-beam fit of accepted, converged updates
+  bool have_reference_fit_ = false;
+  int outlier_run_ = 0;  ///< outlier scans ridden through in a row
   std::vector<Eigen::Vector2d> endpoints_;
 };
 }  // namespace localization

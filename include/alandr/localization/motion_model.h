@@ -9,7 +9,11 @@
 // move is measured from the reversed direction, and delta_rot1 is zero for a move shorter than 1 cm so that a turn in
 // place does not inject a spurious large rotation. Unlike amcl, the translation noise of a turn in place (the alpha4
 // slip) is drawn in a uniformly random direction, not along the particle's heading: such a move has no direction of
-// travel, and a base that slides sideways while it turns on the spot must stay covered by the particles.
+// travel, and a base that slides sideways while it turns on the spot must stay covered by the particles. Also not in
+// amcl: a share outlier_fraction of the samples is an odometry outlier (the wheels spun, slipped or were misread): its
+// heading changes as the odometry says, but its position is anywhere in a disc of radius outlier_radius_gain times the
+// reported translation around the particle (uniform; at least OUTLIER_MIN_RADIUS_M), so that a base that backs up
+// while the odometry reports driving on stays covered; the scans then tell which particles were right.
 #ifndef ALANDR_LOCALIZATION_MOTION_MODEL_H
 #define ALANDR_LOCALIZATION_MOTION_MODEL_H
 
@@ -30,6 +34,11 @@ struct OdometryMotionParams
   double alpha2 = 0.2;  ///< rotation noise from translation
   double alpha3 = 0.2;  ///< translation noise from translation
   double alpha4 = 0.2;  ///< translation noise from rotation
+  /// Not in amcl: the share of particles that take an odometry outlier instead of the increment (see
+  /// OdometryMotionModel::sampleAll); 0 is amcl's model.
+  double outlier_fraction = 0.0;
+  /// m per m of reported translation: the radius of an outlier's displacement disc (at least OUTLIER_MIN_RADIUS_M).
+  double outlier_radius_gain = 2.0;
 };
 
 /// The decomposition of an odometry increment (Prob. Robotics p. 136, lines 2-4) and the noise standard deviations
@@ -47,6 +56,9 @@ struct OdometryIncrement
 
 /// m: a shorter odometry translation has no meaningful direction; the move is a turn in place (amcl: 0.01 m).
 constexpr double IN_PLACE_TRANSLATION_M = 0.01;
+
+/// m: the smallest radius of an outlier's displacement disc, for a reported move of (almost) zero.
+constexpr double OUTLIER_MIN_RADIUS_M = 0.05;
 
 /// Decomposes the motion from odom_prev to odom_now (both odom-frame poses of the base). Example: from (0, 0, 0)
 /// to (1, 1, pi/2): rot1 = pi/4, trans = sqrt(2), rot2 = pi/4.
@@ -76,12 +88,18 @@ public:
                  std::mt19937& rng) const override;
   /// Applies one noisy sample of a decomposed increment to `pose` (lines 5-10 of Table 5.6).
   static Pose2D sampleIncrement(const Pose2D& pose, const OdometryIncrement& inc, std::mt19937& rng);
+  /// An odometry outlier: the heading changes as sampleIncrement() has it, but the base is anywhere in a disc of
+  /// radius `radius` (uniform) around `pose`, whatever the direction and size of the reported translation.
+  static Pose2D sampleOutlier(const Pose2D& pose, const OdometryIncrement& inc, double radius, std::mt19937& rng);
   const OdometryMotionParams& params() const
   {
     return params_;
   }
 
 private:
+  /// sampleOutlier() with probability outlier_fraction, else sampleIncrement().
+  Pose2D sampleMixture(const Pose2D& pose, const OdometryIncrement& inc, std::mt19937& rng) const;
+
   OdometryMotionParams params_;
 };
 }  // namespace localization

@@ -39,6 +39,7 @@ struct SensorUpdateStats
   double w_avg = 0.0;                  ///< mean likelihood fed to the recovery monitor
   double max_log_likelihood = 0.0;     ///< of the best particle
   double effective_sample_size = 0.0;  ///< 1 / sum w_i^2 after the update
+  bool accepted = true;                ///< false: the `accept` test of update() refused it and nothing changed
 };
 
 class ParticleFilter
@@ -48,6 +49,8 @@ public:
   using PoseSampler = std::function<Pose2D(std::mt19937&)>;
   /// Log of the measurement likelihood of a particle's pose.
   using LogLikelihood = std::function<double(const Pose2D&)>;
+  /// Given the best particle's log likelihood, whether to apply a measurement (see update()).
+  using AcceptTest = std::function<bool(double max_log_likelihood)>;
 
   /// Throws std::invalid_argument on inconsistent KLD parameters.
   explicit ParticleFilter(const ParticleFilterParams& params);
@@ -68,7 +71,10 @@ public:
   /// w_avg = mean_i exp(recovery_exponent * log_likelihood(pose_i)) (recovery_exponent = 1: amcl's total weight;
   /// 1/beams for a product model, so that the average is a per-beam likelihood and does not underflow).
   /// learn_slow: whether the recovery monitor's w_slow learns from this update (RecoveryMonitor::update).
-  SensorUpdateStats update(const LogLikelihood& log_likelihood, double recovery_exponent = 1.0, bool learn_slow = true);
+  /// accept (optional): called with the best particle's log likelihood once all are evaluated; when it returns false
+  /// the weights and the recovery monitor are left as they were (stats.accepted false, max_log_likelihood set).
+  SensorUpdateStats update(const LogLikelihood& log_likelihood, double recovery_exponent = 1.0, bool learn_slow = true,
+                           const AcceptTest& accept = AcceptTest());
 
   /// Low-variance KLD resampling with recovery particles from `random_pose` (may be empty when recovery is off).
   /// Returns the number of random particles drawn.

@@ -18,6 +18,8 @@ constexpr double CONVERGED_SPREAD_M = 0.5;
 /// Roughening std during annealing, as a fraction of laser_sigma_hit (position) and, for the heading, divided by a
 /// typical beam length (a heading error of d / lever moves the endpoints at that range by d).
 constexpr double ROUGHENING_FRACTION = 0.5;
+// The reference fit of the outlier-scan test follows the accepted scans with this gain (as recovery_alpha_fast).
+constexpr double REFERENCE_FIT_ALPHA = 0.1;
 constexpr double ROUGHENING_LEVER_M = 2.0;
 
 void require(bool ok, const std::string& name, double value, const std::string& rule)
@@ -57,6 +59,8 @@ OdometryMotionParams motionParams(const LocalizerParams& p)
   m.alpha2 = p.odom_alpha2;
   m.alpha3 = p.odom_alpha3;
   m.alpha4 = p.odom_alpha4;
+  m.outlier_fraction = p.odom_outlier_fraction;
+  m.outlier_radius_gain = p.odom_outlier_radius_gain;
   return m;
 }
 const LocalizerParams& checked(const LocalizerParams& p)
@@ -90,12 +94,17 @@ void validate(const LocalizerParams& p)
   require(p.laser_sigma_hit > 0.0, "laser_sigma_hit", p.laser_sigma_hit, "> 0");
   require(p.laser_likelihood_max_dist > 0.0, "laser_likelihood_max_dist", p.laser_likelihood_max_dist, "> 0");
   require(std::isfinite(p.laser_sigma_hit_max), "laser_sigma_hit_max", p.laser_sigma_hit_max, "finite");
+  require(p.laser_outlier_drop >= 0.0, "laser_outlier_drop", p.laser_outlier_drop, ">= 0");
+  require(p.laser_outlier_max_scans >= 0, "laser_outlier_max_scans", p.laser_outlier_max_scans, ">= 0");
   require(p.laser_max_range <= 0.0 || p.laser_max_range > std::max(0.0, p.laser_min_range), "laser_max_range",
           p.laser_max_range, "<= 0 (use the scan's) or above laser_min_range");
   require(p.odom_alpha1 >= 0.0, "odom_alpha1", p.odom_alpha1, ">= 0");
   require(p.odom_alpha2 >= 0.0, "odom_alpha2", p.odom_alpha2, ">= 0");
   require(p.odom_alpha3 >= 0.0, "odom_alpha3", p.odom_alpha3, ">= 0");
   require(p.odom_alpha4 >= 0.0, "odom_alpha4", p.odom_alpha4, ">= 0");
+  require(p.odom_outlier_fraction >= 0.0 && p.odom_outlier_fraction <= 1.0, "odom_outlier_fraction",
+          p.odom_outlier_fraction, "in [0, 1]");
+  require(p.odom_outlier_radius_gain >= 0.0, "odom_outlier_radius_gain", p.odom_outlier_radius_gain, ">= 0");
 }
 
 Localizer::Localizer(const maps::OccupancyMap& map, const LocalizerParams& params, std::mt19937 rng)
@@ -158,6 +167,8 @@ void Localizer::setInitialPose(const Pose2D& pose, const Eigen::Matrix3d& cov)
   have_odom_ = false;  // the next scan's odometry is the reference of this pose
   force_update_ = true;
   updates_since_resample_ = 0;
+  have_reference_fit_ = false;
+  outlier_run_ = 0;
 }
 
 void Localizer::globalLocalization()
@@ -166,6 +177,8 @@ void Localizer::globalLocalization()
   have_odom_ = false;
   force_update_ = true;
   updates_since_resample_ = 0;
+  have_reference_fit_ = false;
+  outlier_run_ = 0;
 }
 
 void Localizer::requestNoMotionUpdate()
@@ -268,13 +281,24 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
   // then settles on look good.
   const auto log_weight = [&field, scale, this](const Pose2D& pose)
   { return scale * field.scanLogWeight(pose, endpoints_); };
-  const SensorUpdateStats stats = filter_.update(log_weight, recovery_exponent, converged_);
+  const double per_beam = 1.0 / (scale * static_cast<double>(endpoints_.size()));
+  const SensorUpdateStats stats = filter_.update(log_weight, recovery_exponent, converged_,
+                                                 [this, per_beam, &out](double max_ll)
+                                                 {
+                                                   out.best_fit = max_ll * per_beam;
+                                                   return acceptFit(out.best_fit);
+                                                 });
+  out.outlier_scan = !stats.accepted;
+  out.reference_fit = reference_fit_;
   out.w_slow = filter_.recovery().wSlow();
   out.w_fast = filter_.recovery().wFast();
   estimate();
   map_to_odom_ = compose(pose_, inverse(odom_pose));
   force_update_ = false;
-  resampleIfDue(stats, scale, out);
+  if (stats.accepted)
+  {
+    resampleIfDue(stats, scale, out);
+  }
   out.status = ScanOutcome::Status::UPDATED;
   out.pose = pose_;
   out.covariance = covariance_;
@@ -358,6 +382,27 @@ double Localizer::annealingScale()
   }
   const double sigma_eff = std::min(params_.laser_sigma_hit_max, std::max(params_.laser_sigma_hit, spread));
   return (params_.laser_sigma_hit / sigma_eff) * (params_.laser_sigma_hit / sigma_eff);
+}
+
+bool Localizer::acceptFit(double best_fit)
+{
+  // Only a localised filter has a reference, and only the product model a per-beam fit; a run of outlier scans longer
+  // than laser_outlier_max_scans is believed (the robot may have been carried off: recovery must see it).
+  const bool test = params_.laser_outlier_drop > 0.0 && model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB &&
+                    converged_ && have_reference_fit_ && outlier_run_ < params_.laser_outlier_max_scans;
+  if (test && best_fit < reference_fit_ - params_.laser_outlier_drop)
+  {
+    ++outlier_run_;
+    return false;
+  }
+  outlier_run_ = 0;
+  if (converged_)
+  {
+    reference_fit_ =
+        have_reference_fit_ ? reference_fit_ + REFERENCE_FIT_ALPHA * (best_fit - reference_fit_) : best_fit;
+    have_reference_fit_ = true;
+  }
+  return true;
 }
 
 void Localizer::resampleIfDue(const SensorUpdateStats& stats, double scale, ScanOutcome& out)

@@ -63,10 +63,32 @@ Pose2D OdometryMotionModel::sampleIncrement(const Pose2D& pose, const OdometryIn
                 normalizeAngle(heading + rot2_hat));
 }
 
+Pose2D OdometryMotionModel::sampleOutlier(const Pose2D& pose, const OdometryIncrement& inc, double radius,
+                                          std::mt19937& rng)
+{
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double heading = pose.theta + inc.rot1 - inc.sigma_rot1 * unit(rng);
+  const double r = radius * std::sqrt(uniform(rng));
+  const double direction = -PI + 2.0 * PI * uniform(rng);
+  return Pose2D(pose.x + r * std::cos(direction), pose.y + r * std::sin(direction),
+                normalizeAngle(heading + inc.rot2 - inc.sigma_rot2 * unit(rng)));
+}
+
 Pose2D OdometryMotionModel::sample(const Pose2D& pose, const Pose2D& odom_prev, const Pose2D& odom_now,
                                    std::mt19937& rng) const
 {
-  return sampleIncrement(pose, decomposeOdometry(odom_prev, odom_now, params_), rng);
+  return sampleMixture(pose, decomposeOdometry(odom_prev, odom_now, params_), rng);
+}
+
+Pose2D OdometryMotionModel::sampleMixture(const Pose2D& pose, const OdometryIncrement& inc, std::mt19937& rng) const
+{
+  // No draw at all for a fraction of 0, so that amcl's model consumes the same random numbers as before.
+  if (params_.outlier_fraction > 0.0 && std::bernoulli_distribution(params_.outlier_fraction)(rng))
+  {
+    return sampleOutlier(pose, inc, std::max(OUTLIER_MIN_RADIUS_M, params_.outlier_radius_gain * inc.trans), rng);
+  }
+  return sampleIncrement(pose, inc, rng);
 }
 
 void OdometryMotionModel::sampleAll(std::vector<Particle>& particles, const Pose2D& odom_prev, const Pose2D& odom_now,
@@ -75,7 +97,7 @@ void OdometryMotionModel::sampleAll(std::vector<Particle>& particles, const Pose
   const OdometryIncrement inc = decomposeOdometry(odom_prev, odom_now, params_);
   for (Particle& particle : particles)
   {
-    particle.pose = sampleIncrement(particle.pose, inc, rng);
+    particle.pose = sampleMixture(particle.pose, inc, rng);
   }
 }
 }  // namespace localization

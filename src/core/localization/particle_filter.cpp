@@ -76,7 +76,8 @@ void ParticleFilter::predict(const MotionModel& model, const Pose2D& odom_prev, 
   model.sampleAll(particles_, odom_prev, odom_now, rng);
 }
 
-SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, double recovery_exponent, bool learn_slow)
+SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, double recovery_exponent, bool learn_slow,
+                                         const AcceptTest& accept)
 {
   SensorUpdateStats stats;
   const size_t n = particles_.size();
@@ -85,14 +86,22 @@ SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, do
     return stats;
   }
   log_scratch_.resize(n);
-  double max_log_weight = -std::numeric_limits<double>::infinity();
   double max_ll = -std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < n; ++i)
   {
-    const double ll = log_likelihood(particles_[i].pose);
-    max_ll = std::max(max_ll, ll);
-    log_scratch_[i] = ll;
-    const double lw = std::log(particles_[i].weight) + ll;
+    log_scratch_[i] = log_likelihood(particles_[i].pose);
+    max_ll = std::max(max_ll, log_scratch_[i]);
+  }
+  stats.max_log_likelihood = max_ll;
+  if (accept && !accept(max_ll))
+  {
+    stats.accepted = false;
+    return stats;
+  }
+  double max_log_weight = -std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const double lw = std::log(particles_[i].weight) + log_scratch_[i];
     particles_[i].weight = lw;  // temporarily the log weight
     max_log_weight = std::max(max_log_weight, lw);
   }
@@ -129,7 +138,6 @@ SensorUpdateStats ParticleFilter::update(const LogLikelihood& log_likelihood, do
   w_avg /= static_cast<double>(n);
   recovery_.update(w_avg, learn_slow);
   stats.w_avg = w_avg;
-  stats.max_log_likelihood = max_ll;
   stats.effective_sample_size = sum_sq > 0.0 ? 1.0 / sum_sq : 0.0;
   return stats;
 }
