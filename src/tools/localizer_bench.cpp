@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // localizer_bench: runs the AMCL-like localiser on a CARMEN log against a reference map, ROS-free.
 //
-//   localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N | --seeds A..B] [--set NAME=VALUE ...]
+//   localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N | --seeds A..B] [--pad-map M] [--set NAME=VALUE ...]
 //
 // Steps: (1) read the log (chained wheel odometry, corrected poses as reference only); (2) build the reference map
 // by ray casting every scan at its corrected pose into a 0.05 m grid (reference_map.h); (3) start the filter at the
@@ -15,7 +15,8 @@
 // --seeds A..B runs seeds A to B on the same log and map: one JSON line per seed (as a --seed run prints it), then a
 // last line {"log", "seeds": [A..B], "per_seed": [{seed, ate_rmse_m, max_error_m, lost_fraction,
 // ms_per_update_mean}], "worst": {each of those four: its maximum over the seeds, and <name>_seed: the seed}};
-// with --out, each seed's trajectory goes to DIR/seed_N/trajectory.csv.
+// with --out, each seed's trajectory goes to DIR/seed_N/trajectory.csv. --pad-map M grows the reference map by M
+// metres of unknown cells on every side (the same log on a bigger map: us_per_particle_mean should not grow).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -108,7 +109,7 @@ bool setParam(LocalizerParams& p, const std::string& name, const std::string& va
 int usage(const std::string& error)
 {
   std::cerr << "localizer_bench: " << error << "\n"
-            << "usage: localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N | --seeds A..B] "
+            << "usage: localizer_bench --carmen FILE.log[.gz] [--out DIR] [--seed N | --seeds A..B] [--pad-map M] "
                "[--set NAME=VALUE ...]\n";
   return 2;
 }
@@ -144,6 +145,23 @@ bool parseSeedRange(const std::string& text, std::vector<unsigned>& seeds)
   return true;
 }
 
+/// `map` grown by `pad_m` metres of unknown cells on every side; the map frame stays where it was.
+alandr::maps::OccupancyMap padded(const alandr::maps::OccupancyMap& map, double pad_m)
+{
+  const int pad = static_cast<int>(std::lround(pad_m / map.resolution));
+  alandr::maps::OccupancyMap out = map;
+  out.width = map.width + 2 * pad;
+  out.height = map.height + 2 * pad;
+  out.origin = compose(map.origin, Pose2D(-pad * map.resolution, -pad * map.resolution, 0.0));
+  out.data.assign(static_cast<size_t>(out.width) * out.height, -1);
+  for (int cy = 0; cy < map.height; ++cy)
+  {
+    std::copy_n(map.data.begin() + static_cast<std::ptrdiff_t>(cy) * map.width, map.width,
+                out.data.begin() + (static_cast<std::ptrdiff_t>(cy) + pad) * out.width + pad);
+  }
+  return out;
+}
+
 /// The figures of one run (one seed).
 struct RunResult
 {
@@ -154,6 +172,7 @@ struct RunResult
   long random_particles = 0;
   double ate_rmse_m = 0.0, ate_aligned_rmse_m = 0.0, median_error_m = 0.0, max_error_m = 0.0;
   double heading_rmse_deg = 0.0, lost_fraction = 0.0, ms_per_update_mean = 0.0, particles_mean = 0.0, wall_s = 0.0;
+  double us_per_particle_mean = 0.0;  ///< thread CPU of the updates over the particles they moved and weighed
   std::vector<Pose2D> estimate;
   std::vector<double> stamps;
 };
@@ -231,6 +250,7 @@ RunResult runSeed(const alandr::io::CarmenLog& log, const alandr::maps::Occupanc
   r.lost_fraction = static_cast<double>(lost) / r.estimate.size();
   r.ms_per_update_mean = r.updates ? 1e3 * cpu_total / r.updates : 0.0;
   r.particles_mean = r.updates ? particles_total / r.updates : 0.0;
+  r.us_per_particle_mean = particles_total > 0.0 ? 1e6 * cpu_total / particles_total : 0.0;
   std::sort(r.fit_drop.begin(), r.fit_drop.end());
   r.fit_drop_p99 = r.fit_drop.empty() ? 0.0 : r.fit_drop[r.fit_drop.size() * 99 / 100];
   r.fit_drop_max = r.fit_drop.empty() ? 0.0 : r.fit_drop.back();
@@ -248,11 +268,11 @@ std::string runJson(const std::string& carmen_path, const alandr::io::CarmenLog&
        << ", \"ate_aligned_rmse_m\": " << r.ate_aligned_rmse_m << ", \"median_error_m\": " << r.median_error_m
        << ", \"max_error_m\": " << r.max_error_m << ", \"heading_rmse_deg\": " << r.heading_rmse_deg
        << ", \"lost_fraction\": " << r.lost_fraction << ", \"ms_per_update_mean\": " << r.ms_per_update_mean
-       << ", \"particles_mean\": " << r.particles_mean << ", \"recovery_updates\": " << r.recovery_updates
-       << ", \"random_particles_total\": " << r.random_particles << ", \"outlier_scans\": " << r.outlier_scans
-       << ", \"fit_drop_p99\": " << r.fit_drop_p99 << ", \"fit_drop_max\": " << r.fit_drop_max
-       << ", \"wall_s\": " << r.wall_s << ", \"map_cells\": [" << map.width << ", " << map.height
-       << "], \"seed\": " << r.seed << ", \"laser_model_type\": \"" << params.laser_model_type
+       << ", \"particles_mean\": " << r.particles_mean << ", \"us_per_particle_mean\": " << r.us_per_particle_mean
+       << ", \"recovery_updates\": " << r.recovery_updates << ", \"random_particles_total\": " << r.random_particles
+       << ", \"outlier_scans\": " << r.outlier_scans << ", \"fit_drop_p99\": " << r.fit_drop_p99
+       << ", \"fit_drop_max\": " << r.fit_drop_max << ", \"wall_s\": " << r.wall_s << ", \"map_cells\": [" << map.width
+       << ", " << map.height << "], \"seed\": " << r.seed << ", \"laser_model_type\": \"" << params.laser_model_type
        << "\", \"min_particles\": " << params.min_particles << ", \"max_particles\": " << params.max_particles
        << ", \"laser_max_beams\": " << params.laser_max_beams << ", \"laser_sigma_hit\": " << params.laser_sigma_hit
        << ", " << alandr::io::carmenSkippedJson(log) << "}";
@@ -303,6 +323,7 @@ std::string seedsJson(const std::string& carmen_path, const std::vector<RunResul
 int main(int argc, char** argv)
 {
   std::string carmen_path, out_dir;
+  double pad_m = 0.0;
   std::vector<unsigned> seeds = {42};
   bool seed_given = false, seeds_given = false;
   LocalizerParams params = alandr::localization::realLogParams();
@@ -339,6 +360,15 @@ int main(int argc, char** argv)
         return usage("bad --seeds '" + value + "' (A..B with whole numbers A <= B, at most 1000 seeds)");
       }
       seeds_given = true;
+    }
+    else if (arg == "--pad-map" && next(value))
+    {
+      char* end = nullptr;
+      pad_m = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !(pad_m >= 0.0) || pad_m > 1000.0)
+      {
+        return usage("bad --pad-map '" + value + "' (metres, 0 to 1000)");
+      }
     }
     else if (arg == "--set" && next(value))
     {
@@ -383,7 +413,7 @@ int main(int argc, char** argv)
     {
       posed.push_back({compose(s.reference_pose, laser_in_base), &s.ranges, &s.angles});
     }
-    const alandr::maps::OccupancyMap map = alandr::localization::buildReferenceMap(posed, map_params);
+    const alandr::maps::OccupancyMap map = padded(alandr::localization::buildReferenceMap(posed, map_params), pad_m);
     if (!out_dir.empty())
     {
       mkdir(out_dir.c_str(), 0755);

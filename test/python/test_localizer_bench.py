@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""localizer_bench --seeds A..B: one line per seed as --seed prints it, then the worst of each headline figure."""
+"""localizer_bench --seeds A..B: one line per seed as --seed prints it, then the worst of each headline figure; and
+--pad-map M, the same run on a map grown by M metres of unknown cells."""
 import json
 import pathlib
 import subprocess
@@ -20,7 +21,7 @@ def run(package_binary):
 
 
 def without_timing(line):
-    return {k: v for k, v in line.items() if k not in ('ms_per_update_mean', 'wall_s')}
+    return {k: v for k, v in line.items() if k not in ('ms_per_update_mean', 'us_per_particle_mean', 'wall_s')}
 
 
 def test_seeds_print_each_seed_as_seed_does_then_the_worst(run, tmp_path):
@@ -59,3 +60,16 @@ def test_bad_seed_ranges_are_refused(run, args):
     bad = run(*args)
     assert bad.returncode == 2
     assert 'usage' in bad.stderr
+
+
+def test_a_padded_map_gives_the_same_run_on_more_cells(run, tmp_path):
+    plain = run('--seed', '3', '--out', str(tmp_path / 'plain'))
+    grown = run('--seed', '3', '--pad-map', '2.5', '--out', str(tmp_path / 'grown'))
+    assert plain.returncode == 0 and grown.returncode == 0, plain.stderr + grown.stderr
+    a, b = (json.loads(r.stdout.strip().splitlines()[-1]) for r in (plain, grown))
+    assert [b['map_cells'][0] - a['map_cells'][0], b['map_cells'][1] - a['map_cells'][1]] == [100, 100]  # 2 x 50
+    assert (tmp_path / 'plain' / 'trajectory.csv').read_text() == (tmp_path / 'grown' / 'trajectory.csv').read_text()
+    assert a['us_per_particle_mean'] > 0 and b['us_per_particle_mean'] > 0
+    bad = [run('--pad-map', v) for v in ('-1', 'x', '2m')]
+    assert [r.returncode for r in bad] == [2, 2, 2]
+    assert all('--pad-map' in r.stderr for r in bad)

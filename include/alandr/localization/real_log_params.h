@@ -22,7 +22,10 @@ inline LocalizerParams realLogParams()
   p.update_min_d = 0.0;
   p.update_min_a = 0.0;
   p.resample_interval = 1;
-  p.recovery_alpha_slow = 0.001;
+  // w_slow's time constant is 1 / alpha_slow updates. amcl's 0.001 is longer than these logs (400-4800 updates), so
+  // the fit of the first scans stayed the reference all along and ordinary stretches of worse fit drew random
+  // particles (ACES from scan 7: 73 of 433 resamplings, KLD then grows the set towards 5000: 1.8-5.7 ms per update).
+  p.recovery_alpha_slow = 0.005;
   p.recovery_alpha_fast = 0.1;
   p.laser_model_type = "likelihood_field_prob";
   p.laser_max_beams = 60;
