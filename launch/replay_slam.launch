@@ -3,7 +3,7 @@
      rosrun alandr replay_slam FILE [out_dir:=DIR] [rate:=3] ...   (the same arguments; exits with the replay's status)
      roslaunch alandr replay_slam.launch bag:=FILE [out_dir:=DIR] [rate:=3] [ground_truth:=false]
                                          [start_x:=X start_y:=Y start_yaw:=YAW] [odom_frame:=odom base_frame:=base_link]
-                                         [min_scan_fraction:=0.5] [status_file:=FILE]
+                                         [min_scan_fraction:=0.5] [status_file:=FILE] [slam_params:=FILE]
      bag_replay first checks the bag (messages on /scan; tf odom_frame -> base_frame and base_frame -> the scans' frame in
      /tf or /tf_static) and refuses it with a message naming what is missing; a replay in which SLAM integrated fewer
      than min_scan_fraction of the bag's scans fails. roslaunch exits 0 either way: the status is bag_replay's (0 ok, 1
@@ -12,7 +12,8 @@
      bag_replay passes the bag's tf on without the transforms touching map (the recorded SLAM's map -> odom and
      world -> map: the replayed slam_node makes its own) and each scan after the tf of its time, and, once the bag has been played, writes
      DIR/map.yaml + map.pgm (map_saver format) and DIR/map.png. The bag's /map is never played. slam_node runs
-     with slam.launch's parameters; its start pose is start_x/y/yaw when given, else the bag's /sim/start_pose,
+     with slam.launch's parameters (slam_params: config/slam.yaml, or config/slam_sick180.yaml for a log converted with
+     carmen_to_bag); its start pose is start_x/y/yaw when given, else the bag's /sim/start_pose,
      else slam.launch's default. out_dir "" = FILE without .bag plus "_replay". -->
 <launch>
   <arg name="bag"/>
@@ -27,6 +28,7 @@
   <arg name="base_frame" default="base_link"/>
   <arg name="min_scan_fraction" default="0.5"/>
   <arg name="status_file" default=""/>
+  <arg name="slam_params" default="$(find alandr)/config/slam.yaml"/>
   <!-- nodes run in ROS_HOME: a relative bag or out_dir is taken relative to the shell's working directory -->
   <arg name="bag_path" value="$(eval bag if bag.startswith('/') else env('PWD') + '/' + bag)"/>
   <arg name="dir_given" value="$(eval out_dir if out_dir else (bag_path[:-4] if bag_path.endswith('.bag') else bag_path) + '_replay')"/>
@@ -39,6 +41,7 @@
   <include file="$(find alandr)/launch/slam.launch">
     <arg name="odom_frame" value="$(arg odom_frame)"/>
     <arg name="base_frame" value="$(arg base_frame)"/>
+    <arg name="slam_params" value="$(arg slam_params)"/>
   </include>
   <!-- scans come in bursts when the tf relay lags: a longer MessageFilter queue than slam.launch's 5 drops none -->
   <param name="slam_node/scan_subscriber_queue_size" value="100"/>

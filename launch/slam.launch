@@ -2,7 +2,10 @@
 <!-- Hector-style SLAM on /scan with the odometry prior from tf odom->base_link; publishes /map, map->odom and
      world->map (identity: with the known start pose, map coincides with world).
      roslaunch alandr slam.launch [start_x:=X start_y:=Y start_yaw:=YAW] [pub_map_odom_transform:=true]
-     Pass the simulator's start pose (launch/sim.launch args of the same names). -->
+                                  [slam_params:=FILE]
+     Pass the simulator's start pose (launch/sim.launch args of the same names). slam_params: the parameter file, one
+     per sensor kind: config/slam.yaml (the simulated Hokuyo, default) or config/slam_sick180.yaml (a real robot's
+     180-degree lidar, the settings of slam_bench on CARMEN logs). -->
 <launch>
   <arg name="start_x" default="-2.7"/>
   <arg name="start_y" default="-2.0"/>
@@ -14,9 +17,10 @@
   <arg name="pub_map_odom_transform" default="true"/>
   <arg name="pub_world_map_transform" default="true"/>
   <arg name="output_timing" default="false"/>
+  <arg name="slam_params" default="$(find alandr)/config/slam.yaml"/>
 
   <node name="slam_node" pkg="alandr" type="slam_node" output="screen">
-    <rosparam command="load" file="$(find alandr)/config/slam.yaml"/>
+    <rosparam command="load" file="$(arg slam_params)"/>
     <rosparam param="initial_pose" subst_value="true">[$(arg start_x), $(arg start_y), $(arg start_yaw)]</rosparam>
     <param name="scan_topic" value="$(arg scan_topic)"/>
     <param name="base_frame" value="$(arg base_frame)"/>

@@ -55,6 +55,7 @@ if(CATKIN_ENABLE_TESTING)
         else()
           target_link_libraries(${t} alandr_slam GTest::gtest_main)  # catkin links GTest::gtest only
         endif()
+        target_compile_definitions(${t} PRIVATE ALANDR_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
       endif()
     endif()
   endforeach()

@@ -259,3 +259,39 @@ TEST(SlamParams, BadValuesNameTheParameter)
   EXPECT_TRUE(alandr::slam::setSlamParam(q, "initial_pose", "[1.5, -2, 0.5]"));
   EXPECT_NEAR(q.initial_pose.y, -2.0, 1e-12);
 }
+
+TEST(SlamParams, TheSick180FileSetsEveryParameterToTheBenchDefaults)
+{
+  // config/slam_sick180.yaml is what slam_bench --carmen runs (SlamParams' defaults), so that a real log replayed
+  // through slam_node is mapped as the bench maps it; config/slam.yaml is the simulated Hokuyo's. Loaded over the
+  // other file, each must give its own values for every parameter but the start pose (a launch argument).
+  using alandr::slam::loadSlamParams;
+  using alandr::slam::slamParamText;
+  const std::string sick = std::string(ALANDR_CONFIG_DIR) + "/slam_sick180.yaml";
+  const std::string sim = std::string(ALANDR_CONFIG_DIR) + "/slam.yaml";
+  std::vector<std::string> ignored;
+  const SlamParams sick_over_sim = loadSlamParams(sick, loadSlamParams(sim, SlamParams()), &ignored);
+  EXPECT_EQ(ignored, std::vector<std::string>({"map_pub_period"})) << "slam_node's own parameters only";
+  const auto file = alandr::slam::readFlatYaml(sick);
+  const SlamParams defaults;
+  for (const std::string& name : alandr::slam::slamParamNames())
+  {
+    if (name == "initial_pose")
+    {
+      EXPECT_EQ(file.count(name), 0u);
+      continue;
+    }
+    EXPECT_EQ(file.count(name), 1u) << name << " missing from " << sick;
+    EXPECT_EQ(slamParamText(sick_over_sim, name), slamParamText(defaults, name)) << name;
+  }
+  // The two files differ where the sensors do (range, heading search, iterations), so the choice matters.
+  const SlamParams sim_params = loadSlamParams(sim, SlamParams());
+  EXPECT_NE(slamParamText(sim_params, "laser_max_dist"), slamParamText(defaults, "laser_max_dist"));
+  EXPECT_NE(slamParamText(sim_params, "match_iterations"), slamParamText(defaults, "match_iterations"));
+  // The text reads back exactly.
+  SlamParams q;
+  ASSERT_TRUE(alandr::slam::setSlamParam(q, "prior_still_trans_m", slamParamText(defaults, "prior_still_trans_m")));
+  EXPECT_EQ(q.prior_still_trans_m, defaults.prior_still_trans_m);
+  EXPECT_EQ(slamParamText(defaults, "match_iterations"), "[6, 4, 4]");
+  EXPECT_THROW(slamParamText(defaults, "no_such_param"), std::invalid_argument);
+}

@@ -22,6 +22,10 @@ const std::vector<std::string>& slamParamNames();
 /// Returns false for an unknown name; throws std::invalid_argument naming key and value for a bad value.
 bool setSlamParam(SlamParams& params, const std::string& name, const std::string& value);
 
+/// The value of one parameter as setSlamParam reads it back exactly ("0.05", "true", "[6, 4, 4]"). Throws
+/// std::invalid_argument for an unknown name.
+std::string slamParamText(const SlamParams& params, const std::string& name);
+
 /// Reads a flat YAML file into key -> raw value text. Throws std::runtime_error naming the file and line.
 std::map<std::string, std::string> readFlatYaml(const std::string& path);
 

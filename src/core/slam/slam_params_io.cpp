@@ -97,20 +97,53 @@ std::vector<std::string> toList(const std::string& v)
 }
 
 using Setter = std::function<void(SlamParams&, const std::string&, const std::string&)>;
+using Getter = std::function<std::string(const SlamParams&)>;
 template <typename T>
 using Field = T SlamParams::*;
 
-const std::map<std::string, Setter>& setters()
+/// Shortest text that reads back to the same double (17 significant digits at most).
+std::string numberText(double v)
 {
-  static const std::map<std::string, Setter> table = []
+  std::ostringstream ss;
+  for (int digits = 6; digits <= 17; ++digits)
   {
-    std::map<std::string, Setter> t;
+    ss.str("");
+    ss.precision(digits);
+    ss << v;
+    if (std::stod(ss.str()) == v)
+    {
+      break;
+    }
+  }
+  return ss.str();
+}
+
+struct Accessor
+{
+  Setter set;
+  Getter get;
+};
+
+const std::map<std::string, Accessor>& accessors()
+{
+  static const std::map<std::string, Accessor> table = []
+  {
+    std::map<std::string, Accessor> t;
     auto dbl = [&t](const std::string& n, Field<double> f)
-    { t[n] = [f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toDouble(k, v); }; };
+    {
+      t[n] = {[f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toDouble(k, v); },
+              [f](const SlamParams& p) { return numberText(p.*f); }};
+    };
     auto integer = [&t](const std::string& n, Field<int> f)
-    { t[n] = [f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toInt(k, v); }; };
+    {
+      t[n] = {[f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toInt(k, v); },
+              [f](const SlamParams& p) { return std::to_string(p.*f); }};
+    };
     auto boolean = [&t](const std::string& n, Field<bool> f)
-    { t[n] = [f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toBool(k, v); }; };
+    {
+      t[n] = {[f](SlamParams& p, const std::string& k, const std::string& v) { p.*f = toBool(k, v); },
+              [f](const SlamParams& p) { return std::string(p.*f ? "true" : "false"); }};
+    };
     dbl("map_resolution", &SlamParams::map_resolution);
     integer("map_size", &SlamParams::map_size);
     dbl("map_start_x", &SlamParams::map_start_x);
@@ -141,28 +174,42 @@ const std::map<std::string, Setter>& setters()
     boolean("map_grow", &SlamParams::map_grow);
     dbl("map_edge_margin", &SlamParams::map_edge_margin);
     dbl("time_jump_reset_s", &SlamParams::time_jump_reset_s);
-    t["match_iterations"] = [](SlamParams& p, const std::string& k, const std::string& v)
-    {
-      std::vector<int> its;
-      for (const auto& item : toList(v))
-      {
-        its.push_back(toInt(k, item));
-      }
-      if (its.empty())
-      {
-        throw bad(k, v, "expected a list of integers, finest level first");
-      }
-      p.match_iterations = its;
-    };
-    t["initial_pose"] = [](SlamParams& p, const std::string& k, const std::string& v)
-    {
-      const auto items = toList(v);
-      if (items.size() != 3)
-      {
-        throw bad(k, v, "expected [x, y, yaw]");
-      }
-      p.initial_pose = Pose2D(toDouble(k, items[0]), toDouble(k, items[1]), toDouble(k, items[2]));
-    };
+    t["match_iterations"] = {[](SlamParams& p, const std::string& k, const std::string& v)
+                             {
+                               std::vector<int> its;
+                               for (const auto& item : toList(v))
+                               {
+                                 its.push_back(toInt(k, item));
+                               }
+                               if (its.empty())
+                               {
+                                 throw bad(k, v, "expected a list of integers, finest level first");
+                               }
+                               p.match_iterations = its;
+                             },
+                             [](const SlamParams& p)
+                             {
+                               std::string text = "[";
+                               for (size_t i = 0; i < p.match_iterations.size(); ++i)
+                               {
+                                 text += (i ? ", " : "") + std::to_string(p.match_iterations[i]);
+                               }
+                               return text + "]";
+                             }};
+    t["initial_pose"] = {[](SlamParams& p, const std::string& k, const std::string& v)
+                         {
+                           const auto items = toList(v);
+                           if (items.size() != 3)
+                           {
+                             throw bad(k, v, "expected [x, y, yaw]");
+                           }
+                           p.initial_pose = Pose2D(toDouble(k, items[0]), toDouble(k, items[1]), toDouble(k, items[2]));
+                         },
+                         [](const SlamParams& p)
+                         {
+                           return "[" + numberText(p.initial_pose.x) + ", " + numberText(p.initial_pose.y) + ", " +
+                                  numberText(p.initial_pose.theta) + "]";
+                         }};
     return t;
   }();
   return table;
@@ -174,7 +221,7 @@ const std::vector<std::string>& slamParamNames()
   static const std::vector<std::string> names = []
   {
     std::vector<std::string> n;
-    for (const auto& kv : setters())
+    for (const auto& kv : accessors())
     {
       n.push_back(kv.first);
     }
@@ -185,13 +232,23 @@ const std::vector<std::string>& slamParamNames()
 
 bool setSlamParam(SlamParams& params, const std::string& name, const std::string& value)
 {
-  const auto it = setters().find(name);
-  if (it == setters().end())
+  const auto it = accessors().find(name);
+  if (it == accessors().end())
   {
     return false;
   }
-  it->second(params, name, trim(value));
+  it->second.set(params, name, trim(value));
   return true;
+}
+
+std::string slamParamText(const SlamParams& params, const std::string& name)
+{
+  const auto it = accessors().find(name);
+  if (it == accessors().end())
+  {
+    throw std::invalid_argument("slam parameter " + name + ": unknown name");
+  }
+  return it->second.get(params);
 }
 
 std::map<std::string, std::string> readFlatYaml(const std::string& path)

@@ -1,0 +1,45 @@
+# slam_node parameters for a 180-degree SICK-class lidar on a real robot (the CARMEN logs: 1-degree beams reaching
+# tens of metres, wheel odometry that slips). Every value is alandr::slam::SlamParams' default
+# (include/alandr/slam/hector_slam.h), which is what `slam_bench --carmen` runs, so a log replayed through the node
+# (carmen_to_bag, then replay_slam slam_params:=$(rospack find alandr)/config/slam_sick180.yaml) is mapped with the
+# settings the bench figures were measured with. config/slam.yaml is the simulated Hokuyo's file.
+
+# Map
+map_resolution: 0.05
+map_size: 2048
+map_start_x: 0.5
+map_start_y: 0.5
+map_multi_res_levels: 3
+update_factor_free: 0.4
+update_factor_occupied: 0.9
+map_update_distance_thresh: 0.4   # m
+map_update_angle_thresh: 0.9      # rad
+
+# Scan
+laser_min_dist: 0.4               # m
+laser_max_dist: 20.0              # m; far points of real logs are noise, not help
+
+# Matching
+logodds_clamp: 10.0
+match_smoothed_from_level: 1
+match_iterations: [6, 4, 4]       # Gauss-Newton steps per level, finest first
+use_odometry_prior: true
+huber_delta: 1.0
+prior_weight_trans: 30.0          # per m^2
+prior_weight_rot: 0.0             # per rad^2
+prior_weight_trans_still: 0.0
+prior_still_trans_m: 0.002
+match_max_correction_m: 1.0
+match_max_correction_rad: 0.25
+match_max_correction_rad_per_rad: 0.5
+match_min_score: 0.0
+match_rotation_search: 0.18       # rad: heading seeds for scans 15-20 deg apart
+match_rotation_search_step: 0.087
+match_rotation_search_margin: 0.02
+match_min_points: 10
+map_grow: true
+map_edge_margin: 1.0              # m
+time_jump_reset_s: 3.0            # s
+
+# Timing
+map_pub_period: 2.0               # s
