@@ -44,6 +44,12 @@ max_turn_rate: 1.0            # rad/s
 min_turn_rate: 0.15           # rad/s
 yaw_tolerance_rad: 0.03
 
+# Plan switches (both controllers): a new plan within continue_distance_m of the robot whose direction ahead is at
+# most sharp_turn_rad off the heading continues the motion (no stop, no turn in place); otherwise, and always with
+# sharp_turn_rad 0, it starts afresh and turns in place first
+sharp_turn_rad: 0.5
+continue_distance_m: 0.3      # m
+
 # Safety and progress
 stop_distance_m: 0.15         # obstacle closer than this ahead of the footprint stops the robot
 min_clearance_m: 0.03

@@ -8,8 +8,9 @@ from alandr.control.pursuit_follower import PursuitFollower
 CONTROLLERS = {'pd': PdFollower, 'pursuit': PursuitFollower}
 
 
-def make_controller(path, final_yaw=None, params=None, robot=None):
-    """The controller named by params.controller for this path."""
+def make_controller(path, final_yaw=None, params=None, robot=None, handover=None):
+    """The controller named by params.controller for this path; `handover` (the previous path's
+    PathController.handover(), or None) lets it continue that motion (path_controller's plan switches)."""
     params = params if params is not None else FollowerParams()
     params.validate()
-    return CONTROLLERS[params.controller](path, final_yaw=final_yaw, params=params, robot=robot)
+    return CONTROLLERS[params.controller](path, final_yaw=final_yaw, params=params, robot=robot, handover=handover)

@@ -6,6 +6,16 @@ A controller is built for one path (an (N, 2) array in the frame of the poses it
 the object and returns a Command with wheel speeds and the equivalent (v, omega) for /cmd_vel. Subclasses implement
 ``_follow`` (the path-following law); this class adds the final turn in place to the goal yaw, the cross-track error
 and distance remaining (for the action feedback) and wheel-speed saturation.
+
+Plan switches. A planner replaces the path while the robot drives it (a replan starts where the robot stood when it
+was planned, a few centimetres behind it). The controller of the new path may get the old one's ``handover()``;
+at its first sample it decides whether the new path *continues* the motion (``continues``): the robot is within
+``continue_distance_m`` of it, the command was a forward motion less than HANDOVER_MAX_AGE_S ago, and the bearing
+from the robot to the path point ``continue_distance_m`` beyond its nearest point differs from the heading by at
+most ``sharp_turn_rad``. Then the path is cut to start at that nearest point (the part behind the robot is
+dropped) and the law keeps the handed-over speed until it reaches the new path's first waypoint or corner, turning
+while it drives instead of in place (``_continue`` in the subclasses). A path that leaves in another direction
+(a reversal, or any turn sharper than ``sharp_turn_rad``) starts as a fresh one does: turn in place first.
 """
 import dataclasses
 import math
@@ -16,6 +26,7 @@ from alandr.planning import polyline
 from alandr.robot import load_robot
 
 STATES = ('follow', 'turn', 'done')
+HANDOVER_MAX_AGE_S = 1.0  # s: an older handover is a robot that has stopped, not one in motion
 
 
 @dataclasses.dataclass
@@ -48,6 +59,9 @@ class FollowerParams:
     max_turn_rate: float = 1.0  # rad/s
     min_turn_rate: float = 0.15  # rad/s, so a small final error still closes
     yaw_tolerance_rad: float = 0.03  # final yaw tolerance
+    # Both: plan switches (see the module docstring).
+    sharp_turn_rad: float = 0.5  # a new plan leaving more than this off the heading is turned to in place
+    continue_distance_m: float = 0.3  # a new plan this close to the robot may continue its motion
     # Safety and progress (used by follower_node).
     stop_distance_m: float = 0.15  # stop when an obstacle is closer than this ahead of the footprint
     min_clearance_m: float = 0.03  # ... unless the robot stops before it anyway, this far from it
@@ -64,9 +78,19 @@ class FollowerParams:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise ValueError(f'follower parameter {f.name} must be a finite number >= 0, got {value!r}')
         for name in ('waypoint_tolerance_m', 'goal_tolerance_m', 'corner_tolerance_m', 'lookahead_m', 'v_max',
+                     'continue_distance_m',
                      'max_turn_rate', 'yaw_tolerance_rad', 'progress_timeout_s'):
             if getattr(self, name) <= 0:
                 raise ValueError(f'follower parameter {name} must be > 0, got {getattr(self, name)!r}')
+
+
+@dataclasses.dataclass
+class Handover:
+    """The motion a controller hands to the controller of the path that replaces its own."""
+
+    v: float  # m/s, the last commanded forward speed
+    omega: float  # rad/s, the last commanded turn rate
+    time: float  # s, when it was commanded
 
 
 @dataclasses.dataclass
@@ -118,7 +142,7 @@ def corner_indices(path, angle):
 class PathController:
     """Base of the path followers; see the module docstring."""
 
-    def __init__(self, path, final_yaw=None, params=None, robot=None):
+    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None):
         self.params = params if params is not None else FollowerParams()
         self.params.validate()
         self.robot = robot if robot is not None else load_robot()
@@ -130,16 +154,75 @@ class PathController:
         self.cumulative = polyline.cumulative_length(self.path)
         self.corners = corner_indices(self.path, self.params.corner_angle_rad)
         self._segment = 0  # monotone projection window start
+        self._handover = handover  # decided at the first sample
+        self.continued = False  # this path continued the previous one's motion
+        self.blend_v = 0.0  # m/s kept from the previous path while blending
+        self._last_cmd = None
 
     @property
     def done(self):
         return self.state == 'done'
+
+    def handover(self):
+        """The motion to hand to the next path's controller (Handover), or None when this one is not driving."""
+        if self.state != 'follow' or self._last_cmd is None:
+            return None
+        return self._last_cmd
+
+    def join(self, x, y, yaw):
+        """(arc length of the path point nearest the robot, offset to it, bearing of the path ahead minus yaw) for
+        a robot at (x, y, yaw), searching the path's first stretch only (a replan starts near the robot)."""
+        if len(self.path) == 1:
+            dx, dy = self.path[0, 0] - x, self.path[0, 1] - y
+            return 0.0, math.hypot(dx, dy), polyline.wrap_angle(math.atan2(dy, dx) - yaw)
+        reach = math.hypot(x - self.path[0, 0], y - self.path[0, 1]) + self.params.continue_distance_m
+        last = int(min(len(self.path) - 2, max(0, self.cumulative.searchsorted(reach, side='right') - 1)))
+        offset, _, _, arc, _ = polyline.project(self.path, (x, y), 0, last)
+        ahead = min(float(self.cumulative[-1]), arc + self.params.continue_distance_m)
+        i = int(min(max(0, self.cumulative.searchsorted(ahead, side='right') - 1), len(self.path) - 2))
+        seg = self.cumulative[i + 1] - self.cumulative[i]
+        t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (ahead - self.cumulative[i]) / seg))
+        px, py = self.path[i] + t * (self.path[i + 1] - self.path[i])
+        if math.hypot(px - x, py - y) < 1e-6:
+            bearing = yaw
+        else:
+            bearing = math.atan2(py - y, px - x)
+        return float(arc), float(offset), polyline.wrap_angle(bearing - yaw)
+
+    def continues(self, pose, handover, time):
+        """True when this path continues the motion `handover` describes for a robot at `pose` at `time`."""
+        p = self.params
+        if handover is None or p.sharp_turn_rad <= 0.0 or len(self.path) < 2:
+            return False
+        if handover.v <= 0.0 or not 0.0 <= time - handover.time <= HANDOVER_MAX_AGE_S:
+            return False
+        _, offset, angle = self.join(*pose)
+        return offset <= p.continue_distance_m and abs(angle) <= p.sharp_turn_rad
+
+    def _cut(self, arc):
+        """Start the path at arc length `arc` (its point there, then the vertices beyond it)."""
+        keep = self.cumulative > arc + 1e-6
+        i = int(min(max(0, self.cumulative.searchsorted(arc, side='right') - 1), len(self.path) - 2))
+        seg = self.cumulative[i + 1] - self.cumulative[i]
+        t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (arc - self.cumulative[i]) / seg))
+        start = self.path[i] + t * (self.path[i + 1] - self.path[i])
+        self.path = np.vstack([start, self.path[keep]])
+        self.cumulative = polyline.cumulative_length(self.path)
+        self.corners = corner_indices(self.path, self.params.corner_angle_rad)
+        self._segment = 0
 
     def compute(self, pose, time, odom_pose=None):
         """Command for the robot pose (x, y, yaw) at `time` (s). `odom_pose`, the same instant's pose in the odom
         frame (smooth, drifting), when given lets a law take rates from the odometry's motion instead of
         differentiating the localisation, whose corrections jump."""
         x, y, yaw = (float(v) for v in pose)
+        if self._handover is not None:
+            handover, self._handover = self._handover, None
+            if self.continues((x, y, yaw), handover, float(time)):
+                self._cut(self.join(x, y, yaw)[0])
+                self.continued = True
+                self.blend_v = min(handover.v, self.robot.max_wheel_speed * self.robot.wheel_radius)
+                self._continue(x, y, yaw, float(time))
         if self.state == 'follow':
             wheels, finished = self._follow(x, y, yaw, float(time), odom_pose)
             if finished:
@@ -155,6 +238,7 @@ class PathController:
         wheel_left, wheel_right = self._saturate(*wheels)
         v, omega = wheels_to_twist(wheel_left, wheel_right, self.robot.wheel_radius, self.robot.wheel_track)
         cte, remaining, ahead = self._tracking(x, y)
+        self._last_cmd = Handover(v=v, omega=omega, time=float(time))
         yaw_left = 0.0 if self.final_yaw is None or self.state == 'done' else abs(
             polyline.wrap_angle(self.final_yaw - yaw))
         return Command(v=v, omega=omega, wheel_left=wheel_left, wheel_right=wheel_right, state=self.state,
@@ -168,6 +252,9 @@ class PathController:
 
     def _target_index(self):
         return self._segment
+
+    def _continue(self, x, y, yaw, time):
+        """Called once, at the first sample, when this path continues the previous one's motion (after the cut)."""
 
     def _turn_rate(self, err):
         p = self.params

@@ -23,6 +23,11 @@ Implementation choices the report leaves open, for dtheta_e/dt:
   robot has moved on: at the first sample, waypoints within ``slow_radius_m`` that the robot has already passed
   (it lies beyond them along the next segment) are skipped. Otherwise the robot turns back to a waypoint a few
   centimetres behind it and, that close, circles it (seen after replans: a full turn on the spot).
+- A path that continues the previous one's motion (path_controller's plan switches) is cut at the robot's nearest
+  point; its first target is the first waypoint at least ``slow_radius_m`` along it (never past its first
+  corner), so a waypoint a few centimetres beside the robot does not make theta_e jump, and until that waypoint
+  V_c is at least the handed-over speed: equation (3)'s V_c = 0 branch would otherwise stop the robot for the
+  correction of a join no sharper than ``sharp_turn_rad`` (beyond it, the law applies again).
 - The raw rate is low-pass filtered with time constant ``derivative_filter_s``: with the raw value the sampled
   loop omega_k = c1 theta_e - c2 omega_(k-1), c2 = 2 K_d / track = 3.0, oscillates and diverges; a filter with a
   time constant above one sample period makes it stable.
@@ -58,9 +63,10 @@ class PdFollower(PathController):
     (3.0769, 3.0769, 0.3, 1)
     """
 
-    def __init__(self, path, final_yaw=None, params=None, robot=None):
-        super().__init__(path, final_yaw, params, robot)
+    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None):
+        super().__init__(path, final_yaw, params, robot, handover)
         self.waypoint = 0
+        self.blending = False  # V_c >= blend_v until the first target of a continued path
         self._last_theta = None
         self._last_time = None
         self._last_odom = None
@@ -69,6 +75,12 @@ class PdFollower(PathController):
 
     def _target_index(self):
         return self.waypoint
+
+    def _continue(self, x, y, yaw, time):
+        last = len(self.path) - 1
+        far = next((i for i in range(1, last + 1) if self.cumulative[i] >= self.params.slow_radius_m), last)
+        self.waypoint = min(far, next(c for c in self.corners if c > 0))
+        self.blending = True
 
     def _follow(self, x, y, yaw, time, odom_pose=None):
         p = self.params
@@ -87,6 +99,8 @@ class PdFollower(PathController):
             return (0.0, 0.0), True
         tx, ty = self.path[self.waypoint]
         theta_e = polyline.wrap_angle(math.atan2(ty - y, tx - x) - yaw)
+        if switched or abs(theta_e) > p.sharp_turn_rad:
+            self.blending = False
         self._update_rate(theta_e, time, switched, (x, y, yaw), odom_pose)
         return self.wheel_speeds(theta_e, self.theta_rate, d), False
 
@@ -119,13 +133,18 @@ class PdFollower(PathController):
         self.theta_e = theta_e
 
     def speed(self, theta_e, theta_rate, d):
-        """V_c of equation (3)."""
+        """V_c of equation (3); while blending into a continued path at least the handed-over speed (not at the
+        goal)."""
         p = self.params
         if abs(theta_e) > p.stop_angle_rad or abs(theta_rate) > p.stop_rate_rad_s:
-            return 0.0
-        if d < p.slow_radius_m:
-            return p.v_slow
-        return p.v_fast
+            vc = 0.0
+        elif d < p.slow_radius_m:
+            vc = p.v_slow
+        else:
+            vc = p.v_fast
+        if self.blending and not (self.waypoint == len(self.path) - 1 and d < p.slow_radius_m):
+            return max(vc, self.blend_v)
+        return vc
 
     def wheel_speeds(self, theta_e, theta_rate, d):
         """(omega_L, omega_R) in rad/s of equations (1)-(2) for the given error, error rate and distance.

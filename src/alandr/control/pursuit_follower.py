@@ -15,6 +15,10 @@ gradual turns rather than turning in place" (section 5.0.3). This law keeps the 
    omega = v kappa, limited to max_turn_rate by lowering v.
 5. Finished within ``goal_tolerance_m`` of the last point.
 
+A path that continues the previous one's motion (path_controller's plan switches) starts at the robot's nearest
+point without a turn in place: until its first corner, the turn-in-place threshold is the larger of
+``turn_in_place_rad`` and ``sharp_turn_rad``.
+
 Slowing to the corner and turning there in place removes the overshoot; the cross-track error stays at the level
 of the localisation noise on straight stretches.
 """
@@ -37,11 +41,15 @@ class PursuitFollower(PathController):
     (0.3, 0.0)
     """
 
-    def __init__(self, path, final_yaw=None, params=None, robot=None):
-        super().__init__(path, final_yaw, params, robot)
+    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None):
+        super().__init__(path, final_yaw, params, robot, handover)
         self.corner = 0  # index into self.corners of the next corner to reach
         self.turning = False
         self.alpha = 0.0
+        self.blending = False  # a continued path, before its first corner
+
+    def _continue(self, x, y, yaw, time):
+        self.blending = True
 
     def _point_at(self, arc):
         """Point of the path at arc length `arc`."""
@@ -73,9 +81,12 @@ class PursuitFollower(PathController):
         distance = math.hypot(dx, dy)
         alpha = polyline.wrap_angle(math.atan2(dy, dx) - yaw) if distance > 1e-9 else 0.0
         self.alpha = alpha
+        if self.corner > 0:
+            self.blending = False
+        turn_in_place = max(p.turn_in_place_rad, p.sharp_turn_rad) if self.blending else p.turn_in_place_rad
         if self.turning and abs(alpha) < p.resume_rad:
             self.turning = False
-        elif not self.turning and abs(alpha) > p.turn_in_place_rad:
+        elif not self.turning and abs(alpha) > turn_in_place:
             self.turning = True
         if self.turning:
             return twist_to_wheels(0.0, self._turn_rate(alpha), self.robot.wheel_radius,
