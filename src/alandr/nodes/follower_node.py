@@ -55,6 +55,7 @@ class FollowerNode:
         self.scan = None
         self.laser_pose = None
         self.runs = 0
+        self.handover = None  # the motion of a goal preempted by a new one (PathController.handover)
         self.cmd_pub = rospy.Publisher('cmd_vel', Twist, queue_size=1)
         rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1)
         self.server = actionlib.SimpleActionServer('follow_path', FollowPathAction, execute_cb=self.execute,
@@ -114,8 +115,9 @@ class FollowerNode:
                                      remaining=cmd.straight_ahead_m, min_clearance=self.params.min_clearance_m,
                                      range_min=scan.range_min, range_max=scan.range_max)
 
-    def finish(self, log, success, reason, preempted=False):
-        self.stop()
+    def finish(self, log, success, reason, preempted=False, stop=True):
+        if stop:
+            self.stop()
         if self.p.log_dir and log.rows:
             try:
                 os.makedirs(self.p.log_dir, exist_ok=True)
@@ -138,6 +140,7 @@ class FollowerNode:
     # Action ------------------------------------------------------------------------------------------------------
     def execute(self, goal):
         self.runs += 1
+        handover, self.handover = self.handover, None
         log = TrackingLog(np.zeros((1, 2)))
         poses = goal.path.poses
         if not poses:
@@ -151,7 +154,7 @@ class FollowerNode:
         points = np.array([nav_common.compose(t, p.pose.position.x, p.pose.position.y, 0.0)[:2] for p in poses])
         final_yaw = goal.final_yaw + t[2] if goal.has_final_yaw else None
         try:
-            controller = make_controller(points, final_yaw, self.params, self.robot)
+            controller = make_controller(points, final_yaw, self.params, self.robot, handover=handover)
         except ValueError as err:
             return self.finish(log, False, f'bad goal: {err}')
         log = TrackingLog(points)
@@ -163,7 +166,9 @@ class FollowerNode:
                       '' if final_yaw is None else f', final yaw {final_yaw:.2f} rad')
         while not rospy.is_shutdown():
             if self.server.is_preempt_requested():
-                return self.finish(log, False, 'preempted', preempted=True)
+                # replaced by a new plan: hand the motion over and keep the last command until it takes over
+                self.handover = controller.handover() if self.server.is_new_goal_available() else None
+                return self.finish(log, False, 'preempted', preempted=True, stop=self.handover is None)
             now = rospy.Time.now()
             try:
                 pose, odom_pose = self.poses()
@@ -180,6 +185,10 @@ class FollowerNode:
                 continue
             t_now = now.to_sec()
             cmd = controller.compute(pose, t_now, odom_pose)
+            if handover is not None:
+                rospy.loginfo('follower_node: the new plan %s', 'continues the motion at %.2f m/s' % handover.v
+                              if controller.continued else 'starts afresh (it leaves in another direction)')
+                handover = None
             if cmd.state == 'done':
                 log.add(t_now, pose, cmd)
                 return self.finish(log, True, 'reached')
