@@ -1,0 +1,126 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Plan switches (path_controller's module docstring), both controllers on a kinematic unicycle: a new plan that
+continues the path keeps the robot moving, one that reverses it (or turns sharper than sharp_turn_rad) is turned to
+in place."""
+import math
+
+import numpy as np
+import pytest
+
+from alandr.control.controllers import make_controller
+from alandr.control.path_controller import HANDOVER_MAX_AGE_S, FollowerParams, Handover
+from alandr.planning import polyline
+
+DT = 0.05
+CONTROLLERS = ('pd', 'pursuit')
+
+
+def step(ctl, pose, t):
+    x, y, yaw = pose
+    cmd = ctl.compute(pose, t)
+    return cmd, (x + cmd.v * math.cos(yaw) * DT, y + cmd.v * math.sin(yaw) * DT, yaw + cmd.omega * DT)
+
+
+def drive_then_switch(name, new_heading, params=None, seconds=2.0, handover=True, lag_steps=5):
+    """Drive 4 s along the x axis, then switch to a straight plan leaving at `new_heading` from where the robot was
+    `lag_steps` samples ago (a replan starts where the robot stood when it was planned). Returns the old and new
+    controllers, the last command before the switch and the commands after it."""
+    params = params if params is not None else FollowerParams(controller=name)
+    old = make_controller(polyline.resample([(0.0, 0.0), (4.0, 0.0)], 0.25), params=params)
+    pose, t, trail = (0.0, 0.0, 0.0), 0.0, []
+    for _ in range(int(4.0 / DT)):
+        trail.append(pose)
+        before, pose = step(old, pose, t)
+        t += DT
+    sx, sy, _ = trail[-lag_steps]
+    path = polyline.resample([(sx, sy), (sx + 3.0 * math.cos(new_heading), sy + 3.0 * math.sin(new_heading))], 0.25)
+    new = make_controller(path, params=params, handover=old.handover() if handover else None)
+    after = []
+    for _ in range(int(seconds / DT)):
+        cmd, pose = step(new, pose, t)
+        after.append(cmd)
+        t += DT
+    return old, new, before, after
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+@pytest.mark.parametrize('heading', [0.0, 0.2, 0.4])
+def test_a_plan_that_continues_the_path_keeps_the_speed(name, heading):
+    _, new, before, after = drive_then_switch(name, heading)
+    assert before.v > 0.05, f'{name}: the robot drove before the switch'
+    assert new.continued, f'{name}: a plan {heading} rad off the heading continues the path'
+    assert after[0].v >= before.v - 0.02, f'{name}: the speed is kept across the switch'
+    slowest = min(c.v for c in after)
+    assert slowest >= 0.9 * min(before.v, FollowerParams().v_slow), f'{name}: slowed to {slowest:.3f} m/s'
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_the_same_switch_without_the_handover_stops_the_robot(name):
+    """The case the blend is for: the fresh law stops and turns in place at this join, the blend drives on."""
+    params = FollowerParams(controller=name, sharp_turn_rad=0.7)
+    _, new, _, after = drive_then_switch(name, 0.45, params, handover=False)
+    assert not new.continued
+    assert min(c.v for c in after) == 0.0, f'{name}: a fresh controller turns in place at a 0.45 rad join'
+    _, new, _, after = drive_then_switch(name, 0.45, params)
+    assert new.continued and min(c.v for c in after) > 0.05, f'{name}: with the handover it drives on'
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_a_plan_that_reverses_the_path_turns_in_place(name):
+    _, new, before, after = drive_then_switch(name, math.pi, seconds=8.0)
+    assert before.v > 0.05
+    assert not new.continued, f'{name}: a reversal does not continue the motion'
+    first = after[0]
+    assert first.v == pytest.approx(0.0, abs=1e-9) and abs(first.omega) > 0.1, f'{name}: turns in place first'
+    turning = [c for c in after if abs(c.v) < 1e-9]
+    assert len(turning) * DT > 1.0, f'{name}: half a turn in place takes more than a second'
+    assert max(c.v for c in after) > 0.05, f'{name}: then drives the new plan'
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_the_sharp_turn_threshold_decides(name):
+    heading = 0.4
+    loose = FollowerParams(controller=name, sharp_turn_rad=0.7)
+    tight = FollowerParams(controller=name, sharp_turn_rad=0.3)
+    off = FollowerParams(controller=name, sharp_turn_rad=0.0)
+    assert drive_then_switch(name, heading, loose)[1].continued
+    for params in (tight, off):
+        _, new, _, after = drive_then_switch(name, heading, params)
+        assert not new.continued, f'{name}: sharp_turn_rad {params.sharp_turn_rad} < the join: no blend'
+    _, new, _, after = drive_then_switch(name, 0.45, FollowerParams(controller=name, sharp_turn_rad=0.3))
+    assert min(c.v for c in after) == 0.0, f'{name}: beyond the threshold the robot turns in place'
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_the_new_plan_starts_at_the_robots_nearest_point(name):
+    path = np.array([(0.0, 0.0), (0.25, 0.0), (0.5, 0.0), (0.75, 0.0), (1.0, 0.0)])
+    ctl = make_controller(path, params=FollowerParams(controller=name), handover=Handover(0.3, 0.0, 0.0))
+    cmd = ctl.compute((0.3, 0.02, 0.0), 0.05)
+    assert ctl.continued
+    assert ctl.path[0] == pytest.approx((0.3, 0.0)), 'cut at the projection, the part behind dropped'
+    assert ctl.path[1:] == pytest.approx(path[2:])
+    assert cmd.v > 0.05 and cmd.distance_remaining == pytest.approx(0.7, abs=1e-6)
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_no_blend_from_a_stale_handover_a_far_plan_or_a_standing_robot(name):
+    path = np.array([(0.0, 0.0), (1.0, 0.0)])
+    p = FollowerParams(controller=name)
+    cases = {'stale': (Handover(0.3, 0.0, 0.0), (0.1, 0.0, 0.0), HANDOVER_MAX_AGE_S + 0.1),
+             'far': (Handover(0.3, 0.0, 0.0), (0.1, p.continue_distance_m + 0.05, 0.0), 0.05),
+             'standing': (Handover(0.0, 0.5, 0.0), (0.1, 0.0, 0.0), 0.05)}
+    for case, (handover, pose, t) in cases.items():
+        ctl = make_controller(path, params=p, handover=handover)
+        ctl.compute(pose, t)
+        assert not ctl.continued, f'{name}: {case}'
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_a_controller_hands_over_only_while_it_drives(name):
+    ctl = make_controller(np.array([(0.0, 0.0), (1.0, 0.0)]), final_yaw=1.0, params=FollowerParams(controller=name))
+    assert ctl.handover() is None, 'nothing commanded yet'
+    cmd = ctl.compute((0.0, 0.0, 0.0), 0.0)
+    h = ctl.handover()
+    assert (h.v, h.omega, h.time) == (cmd.v, cmd.omega, 0.0)
+    ctl.compute((1.0, 0.0, 0.0), 0.1)  # at the end: the final turn
+    assert ctl.state == 'turn' and ctl.handover() is None
