@@ -26,8 +26,9 @@ Implementation choices the report leaves open, for dtheta_e/dt:
 - A path that continues the previous one's motion (path_controller's plan switches) is cut at the robot's nearest
   point; its first target is the first waypoint at least ``slow_radius_m`` along it (never past its first
   corner), so a waypoint a few centimetres beside the robot does not make theta_e jump, and until that waypoint
-  V_c is at least the handed-over speed: equation (3)'s V_c = 0 branch would otherwise stop the robot for the
-  correction of a join no sharper than ``sharp_turn_rad`` (beyond it, the law applies again).
+  V_c is at least the handed-over speed (at most ``v_slow`` within ``slow_radius_m`` of it): equation (3)'s
+  V_c = 0 branch would otherwise stop the robot for the correction of a join no sharper than ``sharp_turn_rad``
+  (beyond it, the law applies again).
 - The raw rate is low-pass filtered with time constant ``derivative_filter_s``: with the raw value the sampled
   loop omega_k = c1 theta_e - c2 omega_(k-1), c2 = 2 K_d / track = 3.0, oscillates and diverges; a filter with a
   time constant above one sample period makes it stable.
@@ -133,8 +134,8 @@ class PdFollower(PathController):
         self.theta_e = theta_e
 
     def speed(self, theta_e, theta_rate, d):
-        """V_c of equation (3); while blending into a continued path at least the handed-over speed (not at the
-        goal)."""
+        """V_c of equation (3); while blending into a continued path at least the handed-over speed (at most v_slow
+        closer than slow_radius_m to the waypoint, and not at the goal)."""
         p = self.params
         if abs(theta_e) > p.stop_angle_rad or abs(theta_rate) > p.stop_rate_rad_s:
             vc = 0.0
@@ -143,7 +144,7 @@ class PdFollower(PathController):
         else:
             vc = p.v_fast
         if self.blending and not (self.waypoint == len(self.path) - 1 and d < p.slow_radius_m):
-            return max(vc, self.blend_v)
+            return max(vc, min(self.blend_v, p.v_slow) if d < p.slow_radius_m else self.blend_v)
         return vc
 
     def wheel_speeds(self, theta_e, theta_rate, d):
