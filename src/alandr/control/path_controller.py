@@ -179,10 +179,7 @@ class PathController:
         last = int(min(len(self.path) - 2, max(0, self.cumulative.searchsorted(reach, side='right') - 1)))
         offset, _, _, arc, _ = polyline.project(self.path, (x, y), 0, last)
         ahead = min(float(self.cumulative[-1]), arc + self.params.continue_distance_m)
-        i = int(min(max(0, self.cumulative.searchsorted(ahead, side='right') - 1), len(self.path) - 2))
-        seg = self.cumulative[i + 1] - self.cumulative[i]
-        t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (ahead - self.cumulative[i]) / seg))
-        px, py = self.path[i] + t * (self.path[i + 1] - self.path[i])
+        px, py = self._point_at(ahead)
         if math.hypot(px - x, py - y) < 1e-6:
             bearing = yaw
         else:
@@ -199,14 +196,17 @@ class PathController:
         _, offset, angle = self.join(*pose)
         return offset <= p.continue_distance_m and abs(angle) <= p.sharp_turn_rad
 
-    def _cut(self, arc):
-        """Start the path at arc length `arc` (its point there, then the vertices beyond it)."""
-        keep = self.cumulative > arc + 1e-6
+    def _point_at(self, arc):
+        """The path's point at arc length `arc` (clamped to the path)."""
         i = int(min(max(0, self.cumulative.searchsorted(arc, side='right') - 1), len(self.path) - 2))
         seg = self.cumulative[i + 1] - self.cumulative[i]
         t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (arc - self.cumulative[i]) / seg))
-        start = self.path[i] + t * (self.path[i + 1] - self.path[i])
-        self.path = np.vstack([start, self.path[keep]])
+        return self.path[i] + t * (self.path[i + 1] - self.path[i])
+
+    def _cut(self, arc):
+        """Start the path at arc length `arc` (its point there, then the vertices beyond it)."""
+        keep = self.cumulative > arc + 1e-6
+        self.path = np.vstack([self._point_at(arc), self.path[keep]])
         self.cumulative = polyline.cumulative_length(self.path)
         self.corners = corner_indices(self.path, self.params.corner_angle_rad)
         self._segment = 0
