@@ -11,7 +11,7 @@
      rosbag play (clock from the bag; started paused, bag_replay starts it) plays only /scan, /tf and /tf_static (and /ground_truth with ground_truth:=true);
      bag_replay passes the bag's tf on without the transforms touching map (the recorded SLAM's map -> odom and
      world -> map: the replayed slam_node makes its own) and each scan after the tf of its time, and, once the bag has been played, writes
-     DIR/map.yaml + map.pgm (map_saver format) and DIR/map.png. The bag's /map is never played. slam_node runs
+     DIR/map.yaml + map.pgm (map_saver format), DIR/map.png and DIR/map_trajectory.csv (SLAM's pose at every scan). The bag's /map is never played. slam_node runs
      with slam.launch's parameters (slam_params: config/slam.yaml, or config/slam_sick180.yaml for a log converted with
      carmen_to_bag); its start pose is start_x/y/yaw when given, else the bag's /sim/start_pose,
      else slam.launch's default. out_dir "" = FILE without .bag plus "_replay". -->

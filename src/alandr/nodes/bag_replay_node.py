@@ -240,13 +240,18 @@ def main():
     pgm, yml = save_map(m, os.path.join(out_dir, map_name))
     png = draw_map(os.path.join(out_dir, map_name + '.png'), m, title='map replayed from the bag')
     rospy.loginfo('bag_replay: wrote %s, %s, %s', yml, pgm, png)
+    poses = dict((row[0], row) for row in slam)  # one row per scan stamp, the last pose published for it
+    trajectory = os.path.join(out_dir, map_name + '_trajectory.csv')
+    with open(trajectory, 'w') as f:
+        f.write('t,x,y,theta\n')
+        f.writelines('%.6f,%.6f,%.6f,%.6f\n' % poses[t] for t in sorted(poses))
     if truth and slam:
         errors = {k: v for k, v in localisation_errors(slam, truth).items() if not hasattr(v, 'shape')}
         path = os.path.join(out_dir, map_name + '_errors.json')
         with open(path, 'w') as f:
             json.dump(errors, f, indent=1, sort_keys=True)
         rospy.loginfo('bag_replay: replayed SLAM vs ground truth %s (%s)', errors, path)
-    print(f'bag_replay: wrote {yml} {pgm} {png}', flush=True)
+    print(f'bag_replay: wrote {yml} {pgm} {png} {trajectory}', flush=True)
     integrated = len({row[0] for row in slam})
     known = int(np.count_nonzero(np.asarray(grid.data) >= 0))
     in_bag = outcome.info['scans_in_bag'] if outcome.info['scans_in_bag'] is not None else relay.scans
