@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: BSD-3-Clause
 """rostest checker for test/ros/deliver.test: one full delivery succeeds, judged from ground truth, no collision, and
-during SurveyBlock the base's footprint never overlaps the block region (where the block the lidar cannot see lies).
+during SurveyBlock the base's footprint never overlaps the block region (where the block the lidar cannot see lies);
+optionally, how the base moved while it followed a path (alandr.trials.tracking, as run_trials measures it).
 
 Parameters (private):
   ~world: world file; ~block_x, ~block_y, ~block_yaw: where sim/set_block_pose puts the block (world, on the floor)
   ~sim_time_limit_s (600): sim seconds the delivery may take; ~wall_deadline_s (90): wall s for the stack to come up
+  ~max_still_fraction, ~min_mean_speed_mps (unset: not checked): bounds of still_fraction and mean_speed_mps over
+  the delivery's follow_path goals (paths in map = world: SLAM starts at the known start pose)
 Ground truth (sim/get_block_pose, /ground_truth) and sim/collisions are read for evaluation only.
 """
 import math
@@ -19,7 +22,7 @@ import rostest
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String, UInt32
 
-from alandr.msg import DeliverAction, DeliverGoal
+from alandr.msg import DeliverAction, DeliverGoal, FollowPathActionGoal, FollowPathActionResult
 from alandr.nodes.action_client import GoalClient
 from alandr.nodes.nav_common import yaw_from_quaternion
 from alandr.robot import load_robot
@@ -28,13 +31,15 @@ from alandr.srv import GetBlockPose, SetBlockPose
 from alandr.task.approach import keep_out_violated
 from alandr.task.evaluation import judge_delivery
 from alandr.task.survey import region_box
+from alandr.trials.tracking import TrialTracking
 
 
 class DeliverTest(unittest.TestCase):
     def test_delivery(self):
         rospy.init_node('check_deliver')
         lock = threading.Lock()
-        seen = {'collisions': None, 'states': [], 'survey_poses': 0, 'on_region': []}
+        seen = {'collisions': None, 'states': [], 'survey_poses': 0, 'on_region': [], 'goal': None}
+        tracking = TrialTracking()
         world_path = rospy.get_param('~world')
         world = load_world(world_path)
         r = world.block_region
@@ -53,11 +58,25 @@ class DeliverTest(unittest.TestCase):
             p = msg.pose.pose
             pose = (p.position.x, p.position.y, yaw_from_quaternion(p.orientation))
             with lock:
+                tracking.add(msg.header.stamp.to_sec(), pose)
                 if seen['states'] and seen['states'][-1] == 'SurveyBlock':
                     seen['survey_poses'] += 1
                     if keep_out_violated(pose, footprint, region, 0.0):
                         seen['on_region'].append(pose)
 
+        def on_follow_goal(msg):
+            with lock:
+                tracking.start([(p.pose.position.x, p.pose.position.y) for p in msg.goal.path.poses],
+                               seen['states'][-1] if seen['states'] else '', msg.header.stamp.to_sec())
+                seen['goal'] = msg.goal_id.id
+
+        def on_follow_result(msg):
+            with lock:
+                if msg.status.goal_id.id == seen['goal']:
+                    tracking.stop()
+
+        rospy.Subscriber('follow_path/goal', FollowPathActionGoal, on_follow_goal, queue_size=10)
+        rospy.Subscriber('follow_path/result', FollowPathActionResult, on_follow_result, queue_size=10)
         rospy.Subscriber('sim/collisions', UInt32, on_collisions)
         rospy.Subscriber('task/state', String, on_state)
         rospy.Subscriber('ground_truth', Odometry, on_truth, queue_size=20)
@@ -99,6 +118,15 @@ class DeliverTest(unittest.TestCase):
             survey_poses, on_region = seen['survey_poses'], list(seen['on_region'])
         self.assertGreater(survey_poses, 0, f'no ground truth during SurveyBlock; states {seen["states"]}')
         self.assertEqual(on_region, [], 'the footprint overlapped the block region during SurveyBlock')
+        with lock:
+            motion = tracking.motion()
+        rospy.loginfo('check_deliver: while following a path (%.1f s): still %.1f %% (turning in place %.1f %%), '
+                      'mean speed %.3f m/s', motion['following_s'], 100 * motion['still_fraction'],
+                      100 * motion['turning_fraction'], motion['mean_speed_mps'])
+        if rospy.has_param('~max_still_fraction'):
+            self.assertLessEqual(motion['still_fraction'], rospy.get_param('~max_still_fraction'), motion)
+        if rospy.has_param('~min_mean_speed_mps'):
+            self.assertGreaterEqual(motion['mean_speed_mps'], rospy.get_param('~min_mean_speed_mps'), motion)
 
 
 if __name__ == '__main__':
