@@ -29,7 +29,8 @@ using alandr::maps::OccupancyMap;
 
 constexpr double RANGE_MAX = 8.0;
 
-void fillBox(OccupancyMap& map, double x0, double y0, double x1, double y1)
+/// Sets the cells whose centres lie in [x0, x1] x [y0, y1] to `value` (100: occupied; 0 clears them again).
+void fillBox(OccupancyMap& map, double x0, double y0, double x1, double y1, int8_t value = 100)
 {
   for (int cy = 0; cy < map.height; ++cy)
   {
@@ -38,21 +39,28 @@ void fillBox(OccupancyMap& map, double x0, double y0, double x1, double y1)
       const Eigen::Vector2d c = map.cellCenter(cx, cy);
       if (c.x() >= x0 && c.x() <= x1 && c.y() >= y0 && c.y() <= y1)
       {
-        map.data[static_cast<size_t>(cy) * map.width + cx] = 100;
+        map.data[static_cast<size_t>(cy) * map.width + cx] = value;
       }
     }
   }
 }
 
-/// An 8 m x 6 m room (0.05 m cells, origin at (-1, -1)) with walls and three asymmetric obstacles.
-OccupancyMap room()
+/// A free grid of width x height cells of 0.05 m with its origin at (-1, -1).
+OccupancyMap freeGrid(int width, int height)
 {
   OccupancyMap map;
   map.resolution = 0.05;
   map.origin = Pose2D(-1.0, -1.0, 0.0);
-  map.width = 180;
-  map.height = 140;
-  map.data.assign(static_cast<size_t>(map.width) * map.height, 0);
+  map.width = width;
+  map.height = height;
+  map.data.assign(static_cast<size_t>(width) * height, 0);
+  return map;
+}
+
+/// An 8 m x 6 m room (0.05 m cells, origin at (-1, -1)) with walls and three asymmetric obstacles.
+OccupancyMap room()
+{
+  OccupancyMap map = freeGrid(180, 140);
   fillBox(map, -1.0, -1.0, 7.95, -0.9);
   fillBox(map, -1.0, 5.9, 7.95, 6.0);
   fillBox(map, -1.0, -1.0, -0.9, 6.0);
@@ -217,12 +225,7 @@ TurnCase turnOnTheSpot(std::mt19937& rng, double drift_m)
 /// along it is told by what is near, as in a building's hallway.
 OccupancyMap corridor()
 {
-  OccupancyMap map;
-  map.resolution = 0.05;
-  map.origin = Pose2D(-1.0, -1.0, 0.0);
-  map.width = 500;
-  map.height = 100;
-  map.data.assign(static_cast<size_t>(map.width) * map.height, 0);
+  OccupancyMap map = freeGrid(500, 100);
   fillBox(map, -1.0, -1.0, 23.95, -0.5);  // the walls: y -0.5 and 2.5 (1 m of solid behind them, for the niches)
   fillBox(map, -1.0, 2.5, 23.95, 3.95);
   fillBox(map, -1.0, -1.0, -0.5, 3.95);
@@ -231,31 +234,11 @@ OccupancyMap corridor()
   const std::vector<std::pair<double, double>> niches_high = {{3.6, 4.6}, {9.4, 10.1}, {16.0, 17.2}, {21.3, 22.0}};
   for (const auto& n : niches_low)
   {
-    for (int cy = 0; cy < map.height; ++cy)  // clear the niche: 0.4 m deep into the lower wall
-    {
-      for (int cx = 0; cx < map.width; ++cx)
-      {
-        const Eigen::Vector2d c = map.cellCenter(cx, cy);
-        if (c.x() >= n.first && c.x() <= n.second && c.y() >= -0.9 && c.y() < -0.5)
-        {
-          map.data[static_cast<size_t>(cy) * map.width + cx] = 0;
-        }
-      }
-    }
+    fillBox(map, n.first, -0.9, n.second, -0.51, 0);  // a niche 0.4 m deep into the lower wall (centres below -0.5)
   }
   for (const auto& n : niches_high)
   {
-    for (int cy = 0; cy < map.height; ++cy)
-    {
-      for (int cx = 0; cx < map.width; ++cx)
-      {
-        const Eigen::Vector2d c = map.cellCenter(cx, cy);
-        if (c.x() >= n.first && c.x() <= n.second && c.y() > 2.5 && c.y() <= 2.9)
-        {
-          map.data[static_cast<size_t>(cy) * map.width + cx] = 0;
-        }
-      }
-    }
+    fillBox(map, n.first, 2.51, n.second, 2.9, 0);  // and into the upper one (centres above 2.5)
   }
   fillBox(map, 5.0, -0.5, 5.4, 0.0);
   fillBox(map, 11.0, 2.0, 11.6, 2.5);
