@@ -51,13 +51,6 @@ class PursuitFollower(PathController):
     def _continue(self, x, y, yaw, time):
         self.blending = True
 
-    def _point_at(self, arc):
-        """Point of the path at arc length `arc`."""
-        i = int(min(max(0, self.cumulative.searchsorted(arc, side='right') - 1), len(self.path) - 2))
-        seg = self.cumulative[i + 1] - self.cumulative[i]
-        t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (arc - self.cumulative[i]) / seg))
-        return self.path[i] + t * (self.path[i + 1] - self.path[i])
-
     def _follow(self, x, y, yaw, time, odom_pose=None):
         p = self.params
         end = self.path[-1]
