@@ -107,7 +107,7 @@ struct ScanOutcome
   int particles = 0;              ///< particles after this scan
   double likelihood_scale = 1.0;  ///< annealing factor (sigma_hit / sigma_eff)^2 applied at this update
   double best_fit = 0.0;          ///< the best particle's mean log likelihood per beam (unscaled)
-  double reference_fit = 0.0;     ///< the running reference of best_fit (laser_outlier_drop)
+  double reference_fit = 0.0;     ///< the reference best_fit was compared with (laser_outlier_drop); 0: none yet
   bool outlier_scan = false;      ///< ridden through as an outlier scan: weights and particles' fit not changed
   double w_slow = 0.0;            ///< recovery monitor's long-term average of the per-beam likelihood
   double w_fast = 0.0;            ///< and its short-term average (random particles while w_fast < w_slow)

@@ -12,7 +12,7 @@ namespace localization
 /// Tuned for real logs, sparse (scans 0.5-0.8 m / 15-20 deg apart) and dense (10 Hz), with 1 deg beams: every scan is
 /// an update, the odometry noise covers the wheel slip between scans, 5 % of the particles cover an odometry that is
 /// plain wrong (Freiburg 079 reports driving forward while the base backs up 0.7 m), and a scan that fits nowhere near
-/// the estimate is ridden through (the largest drop of the best fit on Intel, ACES and Freiburg 079 is 0.63 per beam;
+/// the estimate is ridden through (the largest drop of the best fit on Intel, ACES and Freiburg 079 is 0.73 per beam;
 /// a scan from elsewhere drops by 3.4-3.9).
 inline LocalizerParams realLogParams()
 {

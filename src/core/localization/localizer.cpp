@@ -18,9 +18,9 @@ constexpr double CONVERGED_SPREAD_M = 0.5;
 /// Roughening std during annealing, as a fraction of laser_sigma_hit (position) and, for the heading, divided by a
 /// typical beam length (a heading error of d / lever moves the endpoints at that range by d).
 constexpr double ROUGHENING_FRACTION = 0.5;
-// The reference fit of the outlier-scan test follows the accepted scans with this gain (as recovery_alpha_fast).
-constexpr double REFERENCE_FIT_ALPHA = 0.1;
 constexpr double ROUGHENING_LEVER_M = 2.0;
+/// The reference fit of the outlier-scan test follows the accepted scans with this gain (as recovery_alpha_fast).
+constexpr double REFERENCE_FIT_ALPHA = 0.1;
 
 void require(bool ok, const std::string& name, double value, const std::string& rule)
 {
@@ -286,10 +286,10 @@ ScanOutcome Localizer::processScan(const RangeScan& scan, const Pose2D& odom_pos
                                                  [this, per_beam, &out](double max_ll)
                                                  {
                                                    out.best_fit = max_ll * per_beam;
+                                                   out.reference_fit = have_reference_fit_ ? reference_fit_ : 0.0;
                                                    return acceptFit(out.best_fit);
                                                  });
   out.outlier_scan = !stats.accepted;
-  out.reference_fit = reference_fit_;
   out.w_slow = filter_.recovery().wSlow();
   out.w_fast = filter_.recovery().wFast();
   estimate();
