@@ -264,9 +264,9 @@ TEST(CorrelativeMatcher, BestScoreEqualsExhaustiveLatticeSearchWithFarFewerCandi
     EXPECT_EQ(m.score, oracle.best) << "trial " << trial;
     EXPECT_DOUBLE_EQ(matcher.scoreAt(points, m.pose), m.score) << "trial " << trial;
     EXPECT_EQ(m.lattice_size, oracle.size) << "trial " << trial;
-    // Where the scan's walls allow sliding (a corridor-like view), many neighbours of the best pose have bounds
-    // above it and a single search descends much further (up to a quarter of the lattice here); without pruning it
-    // would score 4/3 of the lattice.
+    // Where many neighbours of the best pose have bounds above it (walls the scan can slide along), a single
+    // search descends much further (up to a quarter of the lattice here); without pruning it would score about 4/3
+    // of the lattice.
     EXPECT_LT(m.candidates_scored, oracle.size / 3) << "trial " << trial;
     // With the default min_score the same best when it reaches 0.55, else nothing.
     const CorrelativeMatch t = thresholded.match(points, seed);
