@@ -33,6 +33,7 @@
   <depend>cv_bridge</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
+  <depend>libceres-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>

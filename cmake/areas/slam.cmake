@@ -1,10 +1,14 @@
-# Issue 3: Hector-style SLAM. ROS-free core alandr_slam (include/ + Eigen), slam_bench, slam_node, gtests, rostests.
+# Issue 3: Hector-style SLAM. ROS-free core alandr_slam (include/ + Eigen + Ceres), slam_bench, slam_node, gtests, rostests.
 # Every source of the two folders (src/core/<part>/ mirrors include/alandr/<part>/).
+# Ceres (Debian's libceres-dev: 2.1 on Debian 12, 2.2 on Debian 13; both export Ceres::ceres) for the pose graph.
+# PRIVATE: no Ceres type appears in a header. Debian 12's CeresTargets.cmake imports the static libceres.a, which is
+# then linked into the shared alandr_slam (its objects are position-independent).
+find_package(Ceres REQUIRED)
 file(GLOB ALANDR_SLAM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/slam/*.cpp
   ${PROJECT_SOURCE_DIR}/src/core/grid/*.cpp)
 add_library(alandr_slam ${ALANDR_SLAM_SOURCES})
 target_include_directories(alandr_slam PUBLIC ${PROJECT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(alandr_slam PUBLIC alandr_common)
+target_link_libraries(alandr_slam PUBLIC alandr_common PRIVATE Ceres::ceres)
 set_target_properties(alandr_slam PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # A shared library (catkin: BUILD_SHARED_LIBS) otherwise calls its own exported functions through the PLT and may
 # not inline them (the ray walk calls the cell updates per beam); same numbers, no interposition of our symbols.
