@@ -16,7 +16,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(alandr_slam PRIVATE -fno-semantic-interposition)
 endif()
 
-set(ALANDR_SLAM_GTESTS occupancy_grid_test scan_matcher_test scan_filter_test hector_slam_test)
+set(ALANDR_SLAM_GTESTS occupancy_grid_test scan_matcher_test scan_filter_test hector_slam_test pose_graph_test)
 
 if(NOT ALANDR_DEV_NO_ROS)
   # ROS side shared by the C++ nodes and slam_bench: the message conversions (nodes/conversions.h: SLAM's and the
