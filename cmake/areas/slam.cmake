@@ -1,4 +1,4 @@
-# Issue 3: Hector-style SLAM. ROS-free core alandr_slam (include/ + Eigen + Ceres), slam_bench, slam_node, gtests, rostests.
+# Issue 3: Hector-style SLAM. ROS-free core alandr_slam (include/ + Eigen + Ceres), slam_bench, slam_node, tests.
 # Every source of the two folders (src/core/<part>/ mirrors include/alandr/<part>/).
 # Ceres (Debian's libceres-dev: 2.1 on Debian 12, 2.2 on Debian 13; both export Ceres::ceres) for the pose graph.
 # PRIVATE: no Ceres type appears in a header. Debian 12's CeresTargets.cmake imports the static libceres.a, which is

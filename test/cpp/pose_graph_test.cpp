@@ -119,7 +119,7 @@ PoseGraphEdge closure(const std::vector<Pose2D>& truth, int from, int to, const 
 
 /// The options of the robust tests: Cauchy's scale must make a correct closure's capped cost, a^2/2 log(1 + chi2/a^2),
 /// exceed what bending the odometry to it costs. The lap's closure starts at chi2 ~1.3e4 and the lap costs ~25 to
-/// bend: scale 1 and 2 reject it (from dead reckoning), 5 accepts it.
+/// bend: scales 1 to 3 reject it (from dead reckoning), 5 accepts it.
 PoseGraphOptions cauchy()
 {
   PoseGraphOptions o;
