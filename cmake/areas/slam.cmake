@@ -17,7 +17,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 set(ALANDR_SLAM_GTESTS occupancy_grid_test scan_matcher_test scan_filter_test hector_slam_test correlative_matcher_test
-  pose_graph_test)
+  pose_graph_test graph_slam_test)
 
 if(NOT ALANDR_DEV_NO_ROS)
   # ROS side shared by the C++ nodes and slam_bench: the message conversions (nodes/conversions.h: SLAM's and the

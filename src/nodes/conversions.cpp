@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/nodes/conversions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -102,15 +103,17 @@ std::array<double, 36> toCovariance6(const Eigen::Matrix3d& c)
   return out;
 }
 
-void toOccupancyGridMsg(const grid::OccupancyGrid& grid, nav_msgs::OccupancyGrid& msg)
+void toOccupancyGridMsg(const grid::MapLimits& limits, const std::vector<float>& logodds, nav_msgs::OccupancyGrid& msg)
 {
-  const auto& lim = grid.limits();
-  msg.info.resolution = static_cast<float>(lim.resolution());
-  msg.info.width = static_cast<uint32_t>(lim.sizeX());
-  msg.info.height = static_cast<uint32_t>(lim.sizeY());
-  msg.info.origin = toPoseMsg(Pose2D(lim.origin().x(), lim.origin().y(), 0.0));
-  const std::vector<int8_t> v = grid.toOccupancyValues();
-  msg.data.assign(v.begin(), v.end());
+  msg.info.resolution = static_cast<float>(limits.resolution());
+  msg.info.width = static_cast<uint32_t>(limits.sizeX());
+  msg.info.height = static_cast<uint32_t>(limits.sizeY());
+  msg.info.origin = toPoseMsg(Pose2D(limits.origin().x(), limits.origin().y(), 0.0));
+  msg.data.resize(logodds.size());
+  std::transform(logodds.begin(), logodds.end(), msg.data.begin(),
+                 [](float l) {
+                   return static_cast<int8_t>(l == 0.0f ? -1 : l > 0.0f ? 100 : 0);
+                 });
 }
 
 bool isValidFrameId(const std::string& frame)

@@ -59,7 +59,7 @@ std::string xmlToString(XmlRpc::XmlRpcValue& v)
 SlamNode::SlamNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_buffer_)
 {
   readParams(pnh);
-  slam_ = std::make_unique<slam::HectorSlam>(slam_params_);
+  slam_ = std::make_unique<slam::GraphSlam>(slam_params_);
 
   map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   map_metadata_pub_ = nh.advertise<nav_msgs::MapMetaData>("map_metadata", 1, true);
@@ -306,10 +306,17 @@ std::string SlamNode::lookupOdometry(const ros::Time& stamp, double wall, slam::
 
 slam::SlamUpdateResult SlamNode::updateSlam(const slam::ScanInput& in, double wall)
 {
-  slam::SlamUpdateResult r;
+  slam::GraphSlamUpdate u;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    r = slam_->update(in);
+    u = slam_->update(in);
+  }
+  const slam::SlamUpdateResult& r = u.front_end;
+  if (u.new_closures > 0)
+  {
+    const slam::GraphSlamStats& st = slam_->stats();
+    ROS_INFO_STREAM("slam_node: " << u.new_closures << " loop closure(s) at scan " << scans_ + 1 << " ("
+                                  << st.loop_closures << " in " << st.nodes << " nodes, " << st.submaps << " submaps)");
   }
   if (r.status == slam::UpdateStatus::RESET_TIME_JUMP)
   {
@@ -392,7 +399,7 @@ void SlamNode::publishPose(const ros::Time& stamp, const std::string& odom_child
   {
     std::lock_guard<std::mutex> lock(mutex_);
     pose = slam_->pose();
-    cov = slam_->covariance();
+    cov = slam_->frontEnd().covariance();
   }
   geometry_msgs::PoseStamped ps;
   ps.header.stamp = stamp;
@@ -433,7 +440,10 @@ void SlamNode::fillMap(nav_msgs::OccupancyGrid& msg)
 {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    toOccupancyGridMsg(slam_->map().finest(), msg);
+    grid::MapLimits limits;
+    std::vector<float> logodds;
+    slam_->composeMap(limits, logodds);
+    toOccupancyGridMsg(limits, logodds, msg);
   }
   msg.header.stamp = ros::Time::now();
   msg.header.frame_id = node_params_.map_frame;

@@ -4,13 +4,18 @@
 //
 //   slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR]
 //
-// JSON: scans, ms_per_scan_mean, ms_per_scan_p99 (filter + matching + map update: CPU time of the one thread),
-// ate_rmse_m (after rigid 2-D alignment to the reference), ate_unaligned_m, rpe_trans_mean_m, rpe_rot_mean_deg (pose
-// pairs ~1 m of travel apart), lost, plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the
-// reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets
-// trajectory.csv (scan,t,x,y,theta: base_link in map, one row per input scan in input order) and map.png (finest level;
-// white free, black occupied, grey unknown, north up). The reference is a CARMEN log's corrected poses, or
-// /ground_truth in a bag.
+// It runs GraphSlam (include/alandr/slam/graph_slam.h): with submap_scans 0 (the default) that is the Hector-style
+// front end alone; with submaps the back end closes loops in the same thread and is waited for at the end.
+// JSON: scans, ms_per_scan_mean, ms_per_scan_p99 (the front end: filter + matching + map update, CPU time of the one
+// thread, the back end's share taken out), ate_rmse_m (final trajectory, after rigid 2-D alignment to the reference),
+// ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m, rpe_trans_mean_m, rpe_rot_mean_deg (pose
+// pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes, loop_searches, loop_closures,
+// rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total (getrusage: every thread, reading
+// excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the reader skipped,
+// include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets trajectory.csv
+// (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order) and map.png (the submaps
+// composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up). The
+// reference is a CARMEN log's corrected poses, or /ground_truth in a bag.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -19,6 +24,7 @@
 #include <iostream>
 #include <numeric>
 #include <stdexcept>
+#include <sys/resource.h>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,7 +34,7 @@
 
 #include "alandr/eval/trajectory_metrics.h"
 #include "alandr/io/carmen.h"
-#include "alandr/slam/hector_slam.h"
+#include "alandr/slam/graph_slam.h"
 #include "alandr/slam/logged_scan.h"
 #include "alandr/slam/slam_params_io.h"
 #include "bench_common.h"
@@ -104,24 +110,31 @@ std::vector<LoggedScan> loadBag(const std::string& path, const std::map<std::str
 }
 #endif
 
-void writeMapPng(const slam::HectorSlam& s, const std::string& file)
+void writeMapPng(const slam::GraphSlam& s, const std::string& file)
 {
-  const auto& g = s.map().finest();
-  const int w = g.limits().sizeX(), h = g.limits().sizeY();
+  alandr::grid::MapLimits limits;
+  std::vector<float> logodds;
+  s.composeMap(limits, logodds);
+  const int w = limits.sizeX(), h = limits.sizeY();
   cv::Mat img(h, w, CV_8UC1);
   for (int y = 0; y < h; ++y)
   {
     for (int x = 0; x < w; ++x)
     {
-      unsigned char v = 205;
-      if (g.isKnown(x, y))
-      {
-        v = g.probability(x, y) > 0.5f ? 0 : 254;
-      }
-      img.at<unsigned char>(h - 1 - y, x) = v;
+      const float l = logodds[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)];
+      img.at<unsigned char>(h - 1 - y, x) = l == 0.0f ? 205 : l > 0.0f ? 0 : 254;
     }
   }
   cv::imwrite(file, img);
+}
+
+/// CPU time of the whole process, every thread (getrusage).
+double processCpuSeconds()
+{
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 std::string jsonNumber(double v)
@@ -213,16 +226,18 @@ int main(int argc, char** argv)
     {
       throw std::runtime_error("no scans in the input");
     }
-    slam::HectorSlam s(params);
+    slam::GraphSlam s(params);
     const slam::ScanFilterParams fp = slam::scanFilterParams(params);
-    std::vector<Pose2D> est, ref;
+    std::vector<Pose2D> online, ref;
     std::vector<double> ms;
-    est.reserve(scans.size());
+    online.reserve(scans.size());
     int rejected = 0, skipped = 0, resets = 0, grown = 0, updates = 0;
     bool all_ref = true;
+    const double cpu0 = processCpuSeconds();
     for (const auto& b : scans)
     {
       const double t0 = alandr::tools::threadCpuSeconds();
+      const double backend0 = s.stats().backend_cpu_ms_total;
       slam::FilteredScan f = slam::filterScan(b.raw, b.laser_in_base, fp);
       slam::ScanInput in;
       in.stamp = b.stamp;
@@ -233,9 +248,11 @@ int main(int argc, char** argv)
       {
         in.points_base = std::move(f.points_base);  // no copy inside the timed region
       }
-      const slam::SlamUpdateResult r = s.update(in);
-      ms.push_back(1e3 * (alandr::tools::threadCpuSeconds() - t0));
-      est.push_back(r.pose);
+      const slam::GraphSlamUpdate u = s.update(in);
+      // The front end's time: the back end's (loop search, optimisation) is reported on its own.
+      ms.push_back(1e3 * (alandr::tools::threadCpuSeconds() - t0) - (s.stats().backend_cpu_ms_total - backend0));
+      const slam::SlamUpdateResult& r = u.front_end;
+      online.push_back(u.pose);
       ref.push_back(b.reference);
       all_ref = all_ref && b.has_reference;
       rejected += r.status == slam::UpdateStatus::REJECTED_MATCH;
@@ -244,16 +261,21 @@ int main(int argc, char** argv)
       grown += r.extent.grown;
       updates += r.map_updated;
     }
+    s.finish();
+    const double cpu_ms_total = 1e3 * (processCpuSeconds() - cpu0);
+    const std::vector<Pose2D> est = s.trajectory();
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
     const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
     const double p99 =
         sorted[std::min(sorted.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(sorted.size())))];
-    alandr::eval::TrajectoryErrors m;
+    alandr::eval::TrajectoryErrors m, m_online;
     if (all_ref)
     {
       m = alandr::eval::evaluateTrajectory(est, ref);
+      m_online = alandr::eval::evaluateTrajectory(online, ref);
     }
+    const slam::GraphSlamStats& g = s.stats();
     if (!out_dir.empty())
     {
       std::vector<double> stamps;
@@ -268,6 +290,7 @@ int main(int argc, char** argv)
     std::cout << "{\"scans\": " << scans.size() << ", \"ms_per_scan_mean\": " << jsonNumber(mean)
               << ", \"ms_per_scan_p99\": " << jsonNumber(p99)
               << ", \"ate_rmse_m\": " << jsonNumber(all_ref ? m.ate_rmse_m : nan)
+              << ", \"ate_online_rmse_m\": " << jsonNumber(all_ref ? m_online.ate_rmse_m : nan)
               << ", \"ate_unaligned_m\": " << jsonNumber(all_ref ? m.ate_unaligned_rmse_m : nan)
               << ", \"rpe_trans_mean_m\": " << jsonNumber(all_ref ? m.rpe_trans_mean_m : nan)
               << ", \"rpe_trans_std_m\": " << jsonNumber(all_ref ? m.rpe_trans_std_m : nan)
@@ -276,7 +299,12 @@ int main(int argc, char** argv)
               << ", \"lost\": " << (all_ref ? (m.lost ? "true" : "false") : "null")
               << ", \"off_pairs\": " << m.off_pairs << ", \"rejected_matches\": " << rejected
               << ", \"too_few_points\": " << skipped << ", \"resets\": " << resets << ", \"map_updates\": " << updates
-              << ", \"map_grown\": " << grown << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
+              << ", \"map_grown\": " << grown << ", \"submaps\": " << g.submaps << ", \"graph_nodes\": " << g.nodes
+              << ", \"loop_searches\": " << g.loop_searches << ", \"loop_closures\": " << g.loop_closures
+              << ", \"rejected_closures\": " << g.rejected_closures << ", \"optimisations\": " << g.optimisations
+              << ", \"backend_cpu_ms_total\": " << jsonNumber(g.backend_cpu_ms_total)
+              << ", \"cpu_ms_per_scan_total\": " << jsonNumber(cpu_ms_total / static_cast<double>(scans.size()))
+              << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
   }
   catch (const std::exception& e)
   {

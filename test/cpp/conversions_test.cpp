@@ -115,18 +115,21 @@ TEST(Conversions, CovarianceGoesToXYYaw)
 
 TEST(Conversions, OccupancyGridMessage)
 {
-  alandr::grid::OccupancyGrid g(alandr::grid::MapLimits(0.1, Eigen::Vector2d(-1.0, -2.0), 8, 4),
-                                alandr::grid::OccupancyGridParams());
-  g.beginScan();
-  g.integrateRay(Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(5.5, 0.5), true);
+  const alandr::grid::MapLimits limits(0.1, Eigen::Vector2d(-1.0, -2.0), 8, 4);
+  std::vector<float> logodds(32, 0.0f);
+  logodds[5] = 2.2f;
+  logodds[2] = -0.4f;
+  logodds[9] = 1e-6f;
   nav_msgs::OccupancyGrid m;
-  toOccupancyGridMsg(g, m);
+  toOccupancyGridMsg(limits, logodds, m);
   EXPECT_EQ(m.info.width, 8u);
   EXPECT_EQ(m.info.height, 4u);
+  EXPECT_NEAR(m.info.resolution, 0.1, 1e-7);
   EXPECT_NEAR(m.info.origin.position.x, -1.0, 1e-9);
   EXPECT_NEAR(m.info.origin.position.y, -2.0, 1e-9);
   ASSERT_EQ(m.data.size(), 32u);
   EXPECT_EQ(m.data[5], 100);
+  EXPECT_EQ(m.data[9], 100);
   EXPECT_EQ(m.data[2], 0);
   EXPECT_EQ(m.data[8 + 2], -1);
 }

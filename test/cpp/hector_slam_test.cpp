@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // HectorSlam processor: tracking with noisy odometry in a synthetic room, the initial pose, map update thresholds,
 // pause, too few points, time jumping back (reset) versus small backsteps (kept), map growth reported, the heading
-// correction limit on a turn, bad params.
+// correction limit on a turn, submaps (two active, each full after twice submap_scans updates, handed out once),
+// bad params.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -70,6 +71,56 @@ TEST(HectorSlam, TracksARouteWithNoisyOdometryFromANonZeroYawStart)
   EXPECT_LT(std::sqrt(sq / 150.0), 0.03) << "RMS position error";
   EXPECT_LT(max_rot, alandr::deg2rad(1.0)) << "heading error along the route";
   EXPECT_GT(slam.mapUpdates(), 10);
+}
+
+TEST(HectorSlam, SubmapsTakeTwiceSubmapScansUpdatesAndTwoAreActive)
+{
+  SlamParams p = smallParams();
+  p.submap_scans = 4;
+  p.submap_size = 128;
+  HectorSlam slam(p);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n_t(0.0, 0.005);
+  Pose2D truth(-3.0, -3.0, 0.5), odom;
+  p.initial_pose = truth;
+  slam.reset(truth);
+  std::vector<int> finished;
+  double max_err = 0.0;
+  const Pose2D step(0.05, 0.0, 0.02);
+  for (int k = 0; k < 150; ++k)
+  {
+    const auto r = slam.update(scanAt(truth, odom, 0.1 * k));
+    ASSERT_LE(slam.activeSubmaps().size(), 2u);
+    if (r.map_updated)
+    {
+      // Each update goes into every active submap: one at the start, then two.
+      EXPECT_EQ(r.inserted_into.size(), finished.empty() && slam.mapUpdates() <= 4 ? 1u : 2u) << "scan " << k;
+    }
+    if (r.finished_submap)
+    {
+      EXPECT_EQ(r.finished_submap->updates, 8);
+      finished.push_back(r.finished_submap->id);
+    }
+    // The front end matches against the older active submap, which always holds at least submap_scans updates.
+    if (slam.mapUpdates() > 4)
+    {
+      EXPECT_GE(slam.activeSubmaps().front()->updates, 4);
+    }
+    if (k >= 5)
+    {
+      max_err = std::max(max_err, std::hypot(r.pose.x - truth.x, r.pose.y - truth.y));
+    }
+    truth = compose(truth, step);
+    odom = compose(odom, Pose2D(step.x * 1.05 + n_t(rng), n_t(rng), step.theta));
+  }
+  ASSERT_GE(finished.size(), 3u);
+  for (size_t i = 0; i < finished.size(); ++i)
+  {
+    EXPECT_EQ(finished[i], static_cast<int>(i)) << "submaps finish in order, each once";
+  }
+  EXPECT_LT(max_err, 0.07) << "tracking against submaps";
+  // A submap's frame sits at the robot's position when it started, heading 0.
+  EXPECT_EQ(slam.activeSubmaps().front()->origin.theta, 0.0);
 }
 
 TEST(HectorSlam, MapUpdatesOnlyAfterThresholds)

@@ -49,8 +49,9 @@ geometry_msgs::Pose toPoseMsg(const Pose2D& p);
 /// 3x3 (x, y, theta) covariance -> row-major 6x6 of geometry_msgs (z, roll, pitch get a large variance).
 std::array<double, 36> toCovariance6(const Eigen::Matrix3d& c);
 
-/// Grid -> nav_msgs/OccupancyGrid data and info (header is left to the caller). -1 unknown, 0 free, 100 occupied.
-void toOccupancyGridMsg(const grid::OccupancyGrid& grid, nav_msgs::OccupancyGrid& msg);
+/// Log-odds cells (row-major, x fastest, as GraphSlam::composeMap gives them) -> nav_msgs/OccupancyGrid data and info
+/// (header is left to the caller): 0 -> -1 unknown, < 0 -> 0 free, > 0 -> 100 occupied.
+void toOccupancyGridMsg(const grid::MapLimits& limits, const std::vector<float>& logodds, nav_msgs::OccupancyGrid& msg);
 
 /// True when a string is a valid, non-empty tf frame id (no leading slash required, no spaces).
 bool isValidFrameId(const std::string& frame);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// slam_node: ROS wrapper of alandr::slam::HectorSlam, a drop-in for hector_mapping (same parameter names/topics).
+// slam_node: ROS wrapper of alandr::slam::GraphSlam (the Hector-style front end, with loop closure when submaps are
+// on), a drop-in for hector_mapping (same parameter names/topics).
 // Its topics, services, tf and parameters: docs/ros_api.md#slam_node; behaviour: docs/slam.md.
 #ifndef ALANDR_NODES_SLAM_NODE_H
 #define ALANDR_NODES_SLAM_NODE_H
@@ -26,7 +27,7 @@
 #include "alandr/ResetMapping.h"
 #include "alandr/common/scan_clock.h"
 #include "alandr/common/throttle.h"
-#include "alandr/slam/hector_slam.h"
+#include "alandr/slam/graph_slam.h"
 
 namespace alandr
 {
@@ -99,7 +100,7 @@ private:
 
   SlamNodeParams node_params_;
   slam::SlamParams slam_params_;
-  std::unique_ptr<slam::HectorSlam> slam_;
+  std::unique_ptr<slam::GraphSlam> slam_;
   std::mutex mutex_;  ///< guards slam_ between the scan callback and services (single-threaded spinner: cheap)
 
   tf2_ros::Buffer tf_buffer_;

@@ -7,9 +7,15 @@
 // than map_update_distance_thresh / map_update_angle_thresh since the last map update (always for the first scan),
 // growing the map when end points come near its edge. Time jumping backwards by more than time_jump_reset_s (a
 // looping bag) resets the map and the pose. Results are returned, never printed.
+// With submap_scans > 0 the map is a sequence of bounded submaps instead of one ever-growing grid (Hess et al., ICRA
+// 2016, sec. IV, cartographer's two active submaps): a new submap starts every submap_scans map updates, each
+// receives 2 * submap_scans of them, so two are active at a time and matching runs against the older one, which
+// always holds at least submap_scans updates. A full submap is handed out once in the result (finished_submap) and
+// the front end forgets it: its cost per scan no longer depends on how far the robot has gone.
 #ifndef ALANDR_SLAM_HECTOR_SLAM_H
 #define ALANDR_SLAM_HECTOR_SLAM_H
 
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,7 +72,27 @@ struct SlamParams
   bool map_grow = true;                        ///< grow the map when end points come within map_edge_margin of its edge
   double map_edge_margin = 1.0;                ///< m
   double time_jump_reset_s = 3.0;              ///< time stepping back by more than this resets SLAM
-  Pose2D initial_pose;                         ///< start pose of base_link in the map (x, y, yaw); map = world if known
+  // Submaps (not in hector)
+  int submap_scans = 0;   ///< map updates between submap starts (each submap gets twice this); 0 = one map (hector)
+  int submap_size = 512;  ///< cells per side of a new submap, centred on the robot (it grows as the map does)
+  // Back end (graph_slam.h, not in hector): loop closure and the pose graph; needs submap_scans > 0
+  bool loop_closure = true;                 ///< search finished submaps for loop closures
+  int loop_search_every = 3;                ///< graph nodes between two searches (1: every node)
+  double loop_search_distance_m = 4.0;      ///< finished submaps with a scan taken this close to the node are searched
+  double loop_linear_window_m = 3.0;        ///< search window +- this in x and y around the node's optimised pose
+  double loop_angular_window_rad = 0.5236;  ///< ... and +- this in heading
+  double loop_min_score = 0.6;              ///< mean cell probability a closure must reach
+  /// A closure's match must fix both directions of translation: the smaller eigenvalue of its Hessian's translation
+  /// block at least this fraction of the larger (a corridor's two walls fix only one)
+  double loop_min_eigen_ratio = 0.05;
+  double loop_sigma_m = 0.05;      ///< standard deviation given to a closure's translation
+  double loop_sigma_rad = 0.02;    ///< ... and to its rotation
+  double loop_huber_scale = 1.0;   ///< closures' Huber loss, in standard deviations
+  double loop_max_chi2 = 16.0;     ///< a closure whose residual ends above this counts as rejected
+  double local_sigma_m = 0.02;     ///< standard deviation of the front end's edges (translation)
+  double local_sigma_rad = 0.005;  ///< ... (rotation)
+  int optimize_every = 20;         ///< graph nodes between optimisations (0: only at finish)
+  Pose2D initial_pose;             ///< start pose of base_link in the map (x, y, yaw); map = world if known
 
   /// Throws std::invalid_argument naming the parameter and value when a value is unusable.
   void validate() const;
@@ -91,6 +117,17 @@ enum class UpdateStatus
   RESET_TIME_JUMP  ///< time jumped back: map and pose reset, this scan starts the new map
 };
 
+/// One submap of the front end: a multi-resolution map in the SLAM (local) frame, axis-aligned, and the pose its frame
+/// has in that frame (at the robot's position when it was started, heading 0, so that the map stays axis-aligned in
+/// its own frame): a point p of the map is at p - origin in the submap's frame.
+struct Submap
+{
+  int id = 0;                        ///< 0, 1, ... since the last reset
+  Pose2D origin;                     ///< of the submap's frame, in the SLAM frame
+  std::shared_ptr<MultiResMap> map;  ///< cells in SLAM-frame coordinates
+  int updates = 0;                   ///< scans integrated
+};
+
 struct SlamUpdateResult
 {
   UpdateStatus status = UpdateStatus::FIRST_SCAN;
@@ -99,8 +136,10 @@ struct SlamUpdateResult
   Pose2D prediction;                                         ///< seed used for matching
   MatchResult match;                                         ///< finest-level result (when matched)
   bool map_updated = false;
-  MapExtentEvent extent;  ///< map growth / edge information
-  std::string message;    ///< human-readable note for the caller's log, or empty
+  MapExtentEvent extent;                          ///< map growth / edge information
+  std::string message;                            ///< human-readable note for the caller's log, or empty
+  std::vector<int> inserted_into;                 ///< ids of the submaps this scan updated (map_updated)
+  std::shared_ptr<const Submap> finished_submap;  ///< a submap this update filled (submap_scans > 0), else null
 };
 
 const char* toString(UpdateStatus status);
@@ -137,9 +176,15 @@ public:
   {
     return covariance_;
   }
+  /// The map scans are matched against (with submaps: the older active submap).
   const MultiResMap& map() const
   {
-    return *map_;
+    return *active_.front()->map;
+  }
+  /// The active submaps, oldest first (one when submap_scans is 0).
+  const std::deque<std::shared_ptr<Submap>>& activeSubmaps() const
+  {
+    return active_;
   }
   const SlamParams& params() const
   {
@@ -160,17 +205,20 @@ private:
     double odom_turn = 0.0;  ///< |rotation| the odometry reports since the last scan (rad)
   };
 
-  grid::MapLimits initialLimits(const Pose2D& start) const;
+  grid::MapLimits initialLimits(const Pose2D& start, int size, double start_x, double start_y) const;
   void resetOnTimeJump(const ScanInput& scan, SlamUpdateResult& r);
   Prediction predict(const ScanInput& scan);
   /// Sets pose_ from the match (or the prediction when there is none or it is refused); false: no map update.
   bool correct(const ScanInput& scan, const Prediction& prediction, SlamUpdateResult& r);
   void updateMap(const ScanInput& scan, bool match_accepted, SlamUpdateResult& r);
+  /// Appends a new active submap whose map is centred on 'centre' (limits as initialLimits for a map of 'size').
+  void startSubmap(const Pose2D& centre, int size);
 
   SlamParams params_;
   ScanMatcher matcher_;
   ScanMatcher still_matcher_;  ///< matcher_ with prior_weight_trans_still (odometry says: no translation)
-  std::unique_ptr<MultiResMap> map_;
+  std::deque<std::shared_ptr<Submap>> active_;
+  int next_submap_id_ = 0;
   Pose2D pose_;
   Pose2D reset_pose_;
   Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Identity();

@@ -58,6 +58,23 @@ void SlamParams::validate() const
   require(match_rotation_search_step > 0.0, "match_rotation_search_step", match_rotation_search_step, "must be > 0");
   require(map_edge_margin >= 0.0, "map_edge_margin", map_edge_margin, "must be >= 0");
   require(time_jump_reset_s > 0.0, "time_jump_reset_s", time_jump_reset_s, "must be > 0");
+  require(submap_scans >= 0, "submap_scans", submap_scans, "must be >= 0 (0: one map)");
+  require(submap_size >= 16 && submap_size <= 65536, "submap_size", submap_size, "must be in [16, 65536]");
+  require(loop_search_every >= 1, "loop_search_every", loop_search_every, "must be >= 1");
+  require(loop_search_distance_m >= 0.0, "loop_search_distance_m", loop_search_distance_m, "must be >= 0");
+  require(loop_linear_window_m >= 0.0, "loop_linear_window_m", loop_linear_window_m, "must be >= 0");
+  require(loop_angular_window_rad >= 0.0 && loop_angular_window_rad <= M_PI, "loop_angular_window_rad",
+          loop_angular_window_rad, "must be in [0, pi]");
+  require(loop_min_score > 0.0 && loop_min_score <= 1.0, "loop_min_score", loop_min_score, "must be in (0, 1]");
+  require(loop_min_eigen_ratio >= 0.0 && loop_min_eigen_ratio <= 1.0, "loop_min_eigen_ratio", loop_min_eigen_ratio,
+          "must be in [0, 1]");
+  require(loop_sigma_m > 0.0, "loop_sigma_m", loop_sigma_m, "must be > 0");
+  require(loop_sigma_rad > 0.0, "loop_sigma_rad", loop_sigma_rad, "must be > 0");
+  require(loop_huber_scale > 0.0, "loop_huber_scale", loop_huber_scale, "must be > 0");
+  require(loop_max_chi2 > 0.0, "loop_max_chi2", loop_max_chi2, "must be > 0");
+  require(local_sigma_m > 0.0, "local_sigma_m", local_sigma_m, "must be > 0");
+  require(local_sigma_rad > 0.0, "local_sigma_rad", local_sigma_rad, "must be > 0");
+  require(optimize_every >= 0, "optimize_every", optimize_every, "must be >= 0 (0: only at the end)");
   require(std::isfinite(initial_pose.x) && std::isfinite(initial_pose.y) && std::isfinite(initial_pose.theta),
           "initial_pose", initial_pose.x, "must be finite");
 }
@@ -98,17 +115,32 @@ HectorSlam::HectorSlam(const SlamParams& params) : params_(params)
   reset(params_.initial_pose);
 }
 
-grid::MapLimits HectorSlam::initialLimits(const Pose2D& start) const
+grid::MapLimits HectorSlam::initialLimits(const Pose2D& start, int size, double start_x, double start_y) const
 {
-  const double extent = params_.map_size * params_.map_resolution;
+  const double extent = size * params_.map_resolution;
   const double res = params_.map_resolution;
   // Cell centres on multiples of the resolution in the map frame: a wall at a "round" coordinate (designed worlds,
   // rooms measured in round units) then lies on a cell centre, not on a border where every hit of a straight wall
   // falls into the cell beyond it and biases the map by half a cell.
   auto snap = [res](double v) { return std::round(v / res) * res - 0.5 * res; };
-  const Eigen::Vector2d origin(snap(start.x - params_.map_start_x * extent),
-                               snap(start.y - params_.map_start_y * extent));
-  return grid::MapLimits(params_.map_resolution, origin, params_.map_size, params_.map_size);
+  const Eigen::Vector2d origin(snap(start.x - start_x * extent), snap(start.y - start_y * extent));
+  return grid::MapLimits(params_.map_resolution, origin, size, size);
+}
+
+void HectorSlam::startSubmap(const Pose2D& centre, int size)
+{
+  grid::OccupancyGridParams gp;
+  gp.update_factor_free = params_.update_factor_free;
+  gp.update_factor_occupied = params_.update_factor_occupied;
+  gp.logodds_clamp = params_.logodds_clamp;
+  auto s = std::make_shared<Submap>();
+  s->id = next_submap_id_++;
+  s->origin = Pose2D(centre.x, centre.y, 0.0);
+  const bool one_map = params_.submap_scans == 0;
+  s->map = std::make_shared<MultiResMap>(
+      initialLimits(centre, size, one_map ? params_.map_start_x : 0.5, one_map ? params_.map_start_y : 0.5),
+      params_.map_multi_res_levels, gp, params_.match_smoothed_from_level);
+  active_.push_back(std::move(s));
 }
 
 void HectorSlam::reset()
@@ -118,12 +150,9 @@ void HectorSlam::reset()
 
 void HectorSlam::reset(const Pose2D& pose)
 {
-  grid::OccupancyGridParams gp;
-  gp.update_factor_free = params_.update_factor_free;
-  gp.update_factor_occupied = params_.update_factor_occupied;
-  gp.logodds_clamp = params_.logodds_clamp;
-  map_ = std::make_unique<MultiResMap>(initialLimits(pose), params_.map_multi_res_levels, gp,
-                                       params_.match_smoothed_from_level);
+  active_.clear();
+  next_submap_id_ = 0;
+  startSubmap(pose, params_.submap_scans == 0 ? params_.map_size : params_.submap_size);
   pose_ = pose;
   reset_pose_ = pose;
   covariance_ = Eigen::Matrix3d::Identity() * 1e-6;
@@ -201,7 +230,7 @@ bool HectorSlam::correct(const ScanInput& scan, const Prediction& prediction, Sl
   search.range_rad = params_.match_rotation_search;
   search.step_rad = params_.match_rotation_search_step;
   search.score_margin = params_.match_rotation_search_margin;
-  r.match = map_->match(prediction.still ? still_matcher_ : matcher_, scan.points_base, prediction.pose,
+  r.match = map().match(prediction.still ? still_matcher_ : matcher_, scan.points_base, prediction.pose,
                         params_.match_iterations, prediction.pose, search);
   const Pose2D corr = between(prediction.pose, r.match.pose);
   const bool too_far = translationNorm(corr) > params_.match_max_correction_m ||
@@ -234,11 +263,32 @@ void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdat
                           std::abs(moved.theta) > params_.map_update_angle_thresh;
   if (paused_ || !(first || (match_accepted && far_enough)))
   {
-    r.extent.limits = map_->finest().limits();
+    r.extent.limits = map().finest().limits();
     return;
   }
-  r.extent = map_->integrate(scan.points_base, pose_, compose(pose_, scan.laser_in_base), params_.map_grow,
-                             params_.map_edge_margin);
+  const int n = params_.submap_scans;
+  if (n > 0 && active_.back()->updates >= n)
+  {
+    startSubmap(pose_, params_.submap_size);
+  }
+  const Pose2D laser = compose(pose_, scan.laser_in_base);
+  for (const auto& s : active_)
+  {
+    // Every active submap takes the scan; the matching one's extent is reported.
+    const MapExtentEvent e =
+        s->map->integrate(scan.points_base, pose_, laser, params_.map_grow, params_.map_edge_margin);
+    if (s == active_.front())
+    {
+      r.extent = e;
+    }
+    ++s->updates;
+    r.inserted_into.push_back(s->id);
+  }
+  if (n > 0 && active_.front()->updates >= 2 * n)
+  {
+    r.finished_submap = active_.front();
+    active_.pop_front();
+  }
   r.map_updated = true;
   last_map_update_pose_ = pose_;
   ++map_updates_;

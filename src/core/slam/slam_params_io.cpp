@@ -174,6 +174,22 @@ const std::map<std::string, Accessor>& accessors()
     boolean("map_grow", &SlamParams::map_grow);
     dbl("map_edge_margin", &SlamParams::map_edge_margin);
     dbl("time_jump_reset_s", &SlamParams::time_jump_reset_s);
+    integer("submap_scans", &SlamParams::submap_scans);
+    integer("submap_size", &SlamParams::submap_size);
+    boolean("loop_closure", &SlamParams::loop_closure);
+    integer("loop_search_every", &SlamParams::loop_search_every);
+    dbl("loop_search_distance_m", &SlamParams::loop_search_distance_m);
+    dbl("loop_linear_window_m", &SlamParams::loop_linear_window_m);
+    dbl("loop_angular_window_rad", &SlamParams::loop_angular_window_rad);
+    dbl("loop_min_score", &SlamParams::loop_min_score);
+    dbl("loop_min_eigen_ratio", &SlamParams::loop_min_eigen_ratio);
+    dbl("loop_sigma_m", &SlamParams::loop_sigma_m);
+    dbl("loop_sigma_rad", &SlamParams::loop_sigma_rad);
+    dbl("loop_huber_scale", &SlamParams::loop_huber_scale);
+    dbl("loop_max_chi2", &SlamParams::loop_max_chi2);
+    dbl("local_sigma_m", &SlamParams::local_sigma_m);
+    dbl("local_sigma_rad", &SlamParams::local_sigma_rad);
+    integer("optimize_every", &SlamParams::optimize_every);
     t["match_iterations"] = {[](SlamParams& p, const std::string& k, const std::string& v)
                              {
                                std::vector<int> its;

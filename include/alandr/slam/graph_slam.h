@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Graph SLAM: the Hector-style front end (HectorSlam with submaps) behind a pose graph that closes loops, as
+// cartographer's global SLAM does (Hess et al., "Real-time loop closure in 2D LIDAR SLAM", ICRA 2016, sec. V).
+// Steps per scan: (1) the front end matches the scan against its older active submap and gives its pose in the SLAM
+// (local) frame; (2) a scan that updated the map becomes a graph node, tied by one edge to each submap it went into
+// (its pose in the submap's frame, from the front end) and by one to the previous node; (3) every loop_search_every-th
+// node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton,
+// in every finished submap whose origin lies within loop_search_distance_m of the node's optimised pose and that
+// shares no scan with an active one; a match scoring at least loop_min_score becomes a loop-closure edge with a robust
+// (Huber) loss; (4) every optimize_every nodes (and at finish()) the graph is optimised with Ceres (pose_graph.h),
+// the first submap held where the start pose put it, so that map = world when the start pose is known.
+// The pose of a scan in the map is its node's (or the last node's) optimised pose composed with the front end's
+// motion since. Results are returned, never printed. Not thread-safe: one caller.
+#ifndef ALANDR_SLAM_GRAPH_SLAM_H
+#define ALANDR_SLAM_GRAPH_SLAM_H
+
+#include <memory>
+#include <vector>
+
+#include "alandr/slam/correlative_matcher.h"
+#include "alandr/slam/hector_slam.h"
+#include "alandr/slam/pose_graph.h"
+
+namespace alandr
+{
+namespace slam
+{
+/// What the back end did over a run.
+struct GraphSlamStats
+{
+  int nodes = 0;              ///< scans in the graph
+  int submaps = 0;            ///< submaps started
+  int loop_searches = 0;      ///< node x submap searches run
+  int loop_closures = 0;      ///< closures accepted into the graph
+  int rejected_closures = 0;  ///< closures whose residual after the last optimisation exceeds loop_max_chi2
+  int optimisations = 0;
+  double backend_cpu_ms_total = 0.0;  ///< search + optimisation, CPU time of the calling thread
+};
+
+struct GraphSlamUpdate
+{
+  SlamUpdateResult front_end;  ///< the front end's result; its pose is in the SLAM (local) frame
+  Pose2D pose;                 ///< base_link in the map frame: the front end's pose corrected by the graph
+  bool optimised = false;      ///< the graph was optimised during this update
+  int new_closures = 0;        ///< loop closures found for this scan
+};
+
+class GraphSlam
+{
+public:
+  /// Throws std::invalid_argument (SlamParams::validate) on bad parameters.
+  explicit GraphSlam(const SlamParams& params);
+
+  GraphSlam(const GraphSlam&) = delete;
+  GraphSlam& operator=(const GraphSlam&) = delete;
+
+  GraphSlamUpdate update(const ScanInput& scan);
+  /// Optimises the graph once more (closures found since the last optimisation are used). The poses returned by
+  /// trajectory() are then final.
+  void finish();
+
+  /// Clears the map and the graph; the next scan starts a new map at 'pose' (the poses so far are forgotten).
+  void reset(const Pose2D& pose);
+  /// While paused scans are tracked against the frozen map: no map update, no graph node.
+  void setPaused(bool paused)
+  {
+    front_end_.setPaused(paused);
+  }
+  /// Map pose of the last scan, as update() returned it.
+  const Pose2D& pose() const
+  {
+    return pose_;
+  }
+
+  /// Map pose of every scan given to update() since the last reset(), at the graph's current optimisation.
+  std::vector<Pose2D> trajectory() const;
+  const GraphSlamStats& stats() const
+  {
+    return stats_;
+  }
+  const HectorSlam& frontEnd() const
+  {
+    return front_end_;
+  }
+  /// Occupancy of every submap at its optimised pose, composed on one grid of the finest resolution: per cell the
+  /// sum of the submaps' log-odds (cells unknown to every submap stay 0). Limits: the union of the submaps' extents.
+  void composeMap(grid::MapLimits& limits, std::vector<float>& logodds) const;
+
+private:
+  struct SubmapEntry
+  {
+    std::shared_ptr<const Submap> submap;
+    int node = -1;                                ///< its node in the graph
+    std::unique_ptr<CorrelativeMatcher> matcher;  ///< once finished
+    std::vector<int> scan_nodes;                  ///< the scan nodes inserted into it
+  };
+  struct ScanPose
+  {
+    int node = -1;     ///< the scan's own node, or the last one before it (-1: none, or before a reset)
+    Pose2D from_node;  ///< the front end's motion from that node to the scan
+    Pose2D pose;       ///< the map pose until the graph is first optimised (the front end's: map = SLAM frame)
+  };
+  /// Map pose of a scan at the graph's current optimisation.
+  Pose2D mapPose(const ScanPose& s) const;
+
+  void clearGraph();
+  void addNode(const ScanInput& scan, const SlamUpdateResult& r, GraphSlamUpdate& u);
+  int searchLoops(int node, const std::vector<Eigen::Vector2d>& points_base);
+  /// True when one of the submap's scans was taken within loop_search_distance_m of 'at' (map frame, optimised).
+  bool passedNear(const SubmapEntry& e, const Pose2D& at) const;
+  void optimise();
+  /// Map pose of a SLAM-frame pose, as node 'node' (optimised) and the front end's motion from it place it.
+  Pose2D predictFromNode(int node, const Pose2D& local) const;
+
+  SlamParams params_;
+  HectorSlam front_end_;
+  PoseGraph graph_;
+  PoseGraphOptions graph_options_;
+  ScanMatcher refine_matcher_;
+  std::vector<SubmapEntry> submaps_;  ///< by submap id
+  std::vector<Pose2D> node_local_;    ///< front-end pose of each graph node (SLAM frame); submap nodes: their origin
+  std::vector<ScanPose> scans_;
+  int last_scan_node_ = -1;
+  bool optimised_ = false;  ///< the graph was optimised since the last reset: map and SLAM frame differ
+  Pose2D pose_;
+  int nodes_since_search_ = 0;
+  int nodes_since_optimise_ = 0;
+  std::vector<size_t> closure_edges_;     ///< graph edge index of every closure
+  std::vector<size_t> pending_closures_;  ///< ... of those not yet optimised
+  GraphSlamStats stats_;
+};
+}  // namespace slam
+}  // namespace alandr
+
+#endif  // ALANDR_SLAM_GRAPH_SLAM_H

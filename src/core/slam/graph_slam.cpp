@@ -1,0 +1,343 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "alandr/slam/graph_slam.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+namespace alandr
+{
+namespace slam
+{
+namespace
+{
+double threadCpuMs()
+{
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+/// False for a scan that leaves a direction of translation free, such as two parallel walls of a corridor: it
+/// matches anywhere along it.
+bool constrainsTranslation(const Eigen::Matrix3d& hessian, double min_ratio)
+{
+  const Eigen::Vector2d ev =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(hessian.topLeftCorner<2, 2>()).eigenvalues();
+  return ev[1] > 0.0 && ev[0] >= min_ratio * ev[1];
+}
+
+Eigen::Matrix3d information(double sigma_m, double sigma_rad)
+{
+  return Eigen::Vector3d(1.0 / (sigma_m * sigma_m), 1.0 / (sigma_m * sigma_m), 1.0 / (sigma_rad * sigma_rad))
+      .asDiagonal();
+}
+}  // namespace
+
+GraphSlam::GraphSlam(const SlamParams& params) : params_(params), front_end_(params), pose_(params.initial_pose)
+{
+  graph_options_.loss = "huber";
+  graph_options_.loss_scale = params_.loop_huber_scale;
+}
+
+Pose2D GraphSlam::predictFromNode(int node, const Pose2D& local) const
+{
+  if (node < 0)
+  {
+    return local;  // nothing optimised yet: the SLAM frame is the map frame
+  }
+  return compose(graph_.pose(node), between(node_local_[static_cast<size_t>(node)], local));
+}
+
+GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
+{
+  GraphSlamUpdate u;
+  u.front_end = front_end_.update(scan);
+  const SlamUpdateResult& r = u.front_end;
+  if (r.status == UpdateStatus::RESET_TIME_JUMP)
+  {
+    // The front end starts a new map: the scans so far keep their poses, the graph starts again.
+    for (auto& p : scans_)
+    {
+      p = ScanPose{-1, Pose2D(), mapPose(p)};
+    }
+    clearGraph();
+  }
+  if (r.map_updated)
+  {
+    addNode(scan, r, u);
+  }
+  ScanPose p;
+  p.node = last_scan_node_;
+  if (p.node >= 0)
+  {
+    p.from_node = between(node_local_[static_cast<size_t>(p.node)], r.pose);
+  }
+  p.pose = r.pose;
+  scans_.push_back(p);
+  u.pose = mapPose(p);
+  pose_ = u.pose;
+  return u;
+}
+
+void GraphSlam::clearGraph()
+{
+  graph_ = PoseGraph();
+  submaps_.clear();
+  node_local_.clear();
+  closure_edges_.clear();
+  pending_closures_.clear();
+  last_scan_node_ = -1;
+  optimised_ = false;
+  nodes_since_search_ = 0;
+  nodes_since_optimise_ = 0;
+}
+
+void GraphSlam::reset(const Pose2D& pose)
+{
+  front_end_.reset(pose);
+  clearGraph();
+  scans_.clear();
+  pose_ = pose;
+}
+
+void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r, GraphSlamUpdate& u)
+{
+  const Eigen::Matrix3d local_info = information(params_.local_sigma_m, params_.local_sigma_rad);
+  // Submaps this scan started get their node first, placed as the last scan node predicts.
+  for (const auto& active : front_end_.activeSubmaps())
+  {
+    if (active->id < static_cast<int>(submaps_.size()))
+    {
+      continue;
+    }
+    SubmapEntry e;
+    e.submap = active;
+    e.node = graph_.addNode(predictFromNode(last_scan_node_, active->origin));
+    node_local_.push_back(active->origin);
+    if (submaps_.empty())
+    {
+      graph_.setFixed(e.node);  // map = world: the first submap stays where the start pose put it
+    }
+    submaps_.push_back(std::move(e));
+    ++stats_.submaps;
+  }
+  const int n = graph_.addNode(predictFromNode(last_scan_node_, r.pose));
+  node_local_.push_back(r.pose);
+  ++stats_.nodes;
+  for (int id : r.inserted_into)
+  {
+    SubmapEntry& e = submaps_[static_cast<size_t>(id)];
+    if (e.scan_nodes.empty())
+    {
+      // A submap is rigid and moves with the scan that started it.
+      PoseGraphEdge edge;
+      edge.from = n;
+      edge.to = e.node;
+      edge.relative = between(r.pose, e.submap->origin);
+      edge.information = local_info;
+      graph_.addEdge(edge);
+    }
+    e.scan_nodes.push_back(n);
+  }
+  if (last_scan_node_ >= 0)
+  {
+    // The front end's motion between two nodes, as uncertain as local_sigma_* say.
+    PoseGraphEdge edge;
+    edge.from = last_scan_node_;
+    edge.to = n;
+    edge.relative = between(node_local_[static_cast<size_t>(last_scan_node_)], r.pose);
+    edge.information = local_info;
+    graph_.addEdge(edge);
+  }
+  last_scan_node_ = n;
+
+  const double t0 = threadCpuMs();
+  if (r.finished_submap && params_.loop_closure)
+  {
+    SubmapEntry& e = submaps_[static_cast<size_t>(r.finished_submap->id)];
+    CorrelativeMatcherParams cp;
+    cp.linear_window_m = params_.loop_linear_window_m;
+    cp.angular_window_rad = params_.loop_angular_window_rad;
+    cp.min_score = params_.loop_min_score;
+    e.matcher = std::make_unique<CorrelativeMatcher>(r.finished_submap->map->finest(), cp);
+  }
+  if (params_.loop_closure && ++nodes_since_search_ >= params_.loop_search_every)
+  {
+    nodes_since_search_ = 0;
+    u.new_closures = searchLoops(n, scan.points_base);
+  }
+  stats_.backend_cpu_ms_total += threadCpuMs() - t0;
+  ++nodes_since_optimise_;
+  if (params_.optimize_every > 0 && nodes_since_optimise_ >= params_.optimize_every && !pending_closures_.empty())
+  {
+    optimise();
+    u.optimised = true;
+  }
+}
+
+int GraphSlam::searchLoops(int node, const std::vector<Eigen::Vector2d>& points_base)
+{
+  if (points_base.size() < static_cast<size_t>(params_.match_min_points))
+  {
+    return 0;
+  }
+  const Pose2D at = graph_.pose(node);
+  // A finished submap that shares scans with an active one (the newest finished) overlaps the robot's view anyway:
+  // matching it closes no loop.
+  const int newest_searchable = front_end_.activeSubmaps().front()->id - 2;
+  int found = 0;
+  for (int id = 0; id <= newest_searchable && id < static_cast<int>(submaps_.size()); ++id)
+  {
+    const SubmapEntry& e = submaps_[static_cast<size_t>(id)];
+    if (!e.matcher || !passedNear(e, at))
+    {
+      continue;
+    }
+    const Pose2D submap_pose = graph_.pose(e.node);
+    // The node's pose in the submap's SLAM-frame coordinates, as the graph has it now.
+    const Pose2D seed = compose(e.submap->origin, between(submap_pose, at));
+    ++stats_.loop_searches;
+    const CorrelativeMatch m = e.matcher->match(points_base, seed);
+    if (!m.found)
+    {
+      continue;
+    }
+    // The lattice pose refined on the finest level; the refined match's covariance (large along a corridor, where
+    // the scan cannot say how far along it is) plus the closure's own uncertainty becomes the edge's: an ambiguous
+    // closure then only constrains what the scan sees.
+    const MatchResult fine = refine_matcher_.match(e.submap->map->finest(), points_base, m.pose, 10);
+    if (fine.degenerate || translationNorm(between(m.pose, fine.pose)) > 2.0 * params_.map_resolution ||
+        !constrainsTranslation(fine.hessian, params_.loop_min_eigen_ratio))
+    {
+      continue;
+    }
+    const Eigen::Vector3d floor(params_.loop_sigma_m * params_.loop_sigma_m,
+                                params_.loop_sigma_m * params_.loop_sigma_m,
+                                params_.loop_sigma_rad * params_.loop_sigma_rad);
+    PoseGraphEdge edge;
+    edge.from = e.node;
+    edge.to = node;
+    edge.relative = between(e.submap->origin, fine.pose);  // the submap frame is axis-aligned: same axes as the match
+    edge.information = (fine.covariance + Eigen::Matrix3d(floor.asDiagonal())).inverse();
+    edge.robust = true;
+    graph_.addEdge(edge);
+    closure_edges_.push_back(graph_.edges() - 1);
+    pending_closures_.push_back(graph_.edges() - 1);
+    ++stats_.loop_closures;
+    ++found;
+  }
+  return found;
+}
+
+bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at) const
+{
+  const double d2 = params_.loop_search_distance_m * params_.loop_search_distance_m;
+  return std::any_of(e.scan_nodes.begin(), e.scan_nodes.end(),
+                     [&](int n)
+                     {
+                       const Pose2D& p = graph_.pose(n);
+                       return (p.x - at.x) * (p.x - at.x) + (p.y - at.y) * (p.y - at.y) <= d2;
+                     });
+}
+
+void GraphSlam::optimise()
+{
+  const double t0 = threadCpuMs();
+  graph_.optimize(graph_options_);
+  ++stats_.optimisations;
+  optimised_ = true;
+  nodes_since_optimise_ = 0;
+  pending_closures_.clear();
+  stats_.rejected_closures =
+      static_cast<int>(std::count_if(closure_edges_.begin(), closure_edges_.end(),
+                                     [this](size_t i) { return graph_.edgeChi2(i) > params_.loop_max_chi2; }));
+  stats_.backend_cpu_ms_total += threadCpuMs() - t0;
+}
+
+void GraphSlam::finish()
+{
+  if (!pending_closures_.empty())
+  {
+    optimise();
+  }
+}
+
+Pose2D GraphSlam::mapPose(const ScanPose& s) const
+{
+  return s.node < 0 || !optimised_ ? s.pose : compose(graph_.pose(s.node), s.from_node);
+}
+
+std::vector<Pose2D> GraphSlam::trajectory() const
+{
+  std::vector<Pose2D> poses;
+  poses.reserve(scans_.size());
+  for (const auto& s : scans_)
+  {
+    poses.push_back(mapPose(s));
+  }
+  return poses;
+}
+
+void GraphSlam::composeMap(grid::MapLimits& limits, std::vector<float>& logodds) const
+{
+  const double res = params_.map_resolution;
+  if (submaps_.empty())
+  {
+    limits = grid::MapLimits(res, Eigen::Vector2d::Zero(), 1, 1);
+    logodds.assign(1, 0.0f);
+    return;
+  }
+  // Each submap's SLAM-frame coordinates -> map (its optimised pose after its origin), and its bounding box there.
+  std::vector<Pose2D> to_map;
+  std::vector<Eigen::AlignedBox2d> boxes;
+  Eigen::AlignedBox2d all;
+  for (const auto& e : submaps_)
+  {
+    to_map.push_back(compose(graph_.pose(e.node), inverse(e.submap->origin)));
+    const grid::MapLimits& l = e.submap->map->finest().limits();
+    Eigen::AlignedBox2d box;
+    for (int corner = 0; corner < 4; ++corner)
+    {
+      const Eigen::Vector2d c(corner & 1 ? l.sizeX() : 0, corner & 2 ? l.sizeY() : 0);
+      box.extend(transformPoint(to_map.back(), l.mapToWorld(c)));
+    }
+    boxes.push_back(box);
+    all.extend(box);
+  }
+  // On the submaps' own cell lattice (their origins are all snapped alike, see HectorSlam), so that a submap at its
+  // start pose is copied cell for cell.
+  const Eigen::Vector2d o0 = submaps_.front().submap->map->finest().limits().origin();
+  const Eigen::Vector2d origin =
+      o0 + ((all.min() - o0) / res + Eigen::Vector2d::Constant(1e-9)).array().floor().matrix() * res;
+  const int sx = static_cast<int>(std::ceil((all.max().x() - origin.x()) / res - 1e-9));
+  const int sy = static_cast<int>(std::ceil((all.max().y() - origin.y()) / res - 1e-9));
+  limits = grid::MapLimits(res, origin, sx, sy);
+  logodds.assign(static_cast<size_t>(sx) * static_cast<size_t>(sy), 0.0f);
+  for (size_t k = 0; k < submaps_.size(); ++k)
+  {
+    // Every map cell whose centre falls in the submap samples the submap's cell there (no holes when rotated).
+    const grid::OccupancyGrid& g = submaps_[k].submap->map->finest();
+    const Pose2D back = inverse(to_map[k]);
+    const Eigen::Vector2i c0 = limits.cellIndex(boxes[k].min()).cwiseMax(Eigen::Vector2i(0, 0));
+    const Eigen::Vector2i c1 = limits.cellIndex(boxes[k].max()).cwiseMin(Eigen::Vector2i(sx - 1, sy - 1));
+    for (int y = c0.y(); y <= c1.y(); ++y)
+    {
+      for (int x = c0.x(); x <= c1.x(); ++x)
+      {
+        const Eigen::Vector2i cell = g.limits().cellIndex(transformPoint(back, limits.cellCenter({x, y})));
+        if (g.limits().contains(cell))
+        {
+          logodds[static_cast<size_t>(y) * static_cast<size_t>(sx) + static_cast<size_t>(x)] +=
+              g.logOdds(cell.x(), cell.y());
+        }
+      }
+    }
+  }
+}
+}  // namespace slam
+}  // namespace alandr

@@ -1,0 +1,223 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// GraphSlam: a lap of a ring corridor with a wheel slip where the lidar cannot see it, so the front end alone comes
+// back 1.6 m off the start; loop closure brings it back. Also: no
+// submaps = the front end alone (same poses, no graph work), the composed map, a reset on a time jump.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "alandr/slam/graph_slam.h"
+#include "test_worlds.h"
+
+using alandr::Pose2D;
+using alandr::slam::GraphSlam;
+using alandr::slam::ScanInput;
+using alandr::slam::SlamParams;
+
+namespace
+{
+/// A 2 m wide ring corridor around an 18 m x 10 m block, with a different obstacle near each corner.
+std::vector<alandr_test::Segment> ringWorld()
+{
+  std::vector<alandr_test::Segment> w;
+  alandr_test::addBox(w, -10, -6, 10, 6);
+  alandr_test::addBox(w, -8, -4, 8, 4);
+  alandr_test::addBox(w, -9.8, -5.8, -9.3, -5.5);  // south-west
+  alandr_test::addBox(w, 9.2, -5.9, 9.9, -5.0);    // south-east
+  w.push_back({{9.0, 5.9}, {9.9, 5.2}});           // north-east
+  alandr_test::addBox(w, -9.9, 4.6, -9.6, 5.9);    // north-west
+  return w;
+}
+
+struct Drive
+{
+  std::vector<Pose2D> truth;
+  std::vector<Pose2D> odom;
+};
+
+/// Around the ring counter-clockwise from the south-west corner, 0.1 m per scan on the straights and 10 deg turns in
+/// place at the corners, then 'extra_m' past the start. The odometry reports 3 % more translation than driven, and
+/// in the middle of the north straight, where the lidar sees only the two side walls, a 1.5 m step that was not
+/// driven (a wheel slip reported as motion): the front end cannot see it and is off by that much for the rest of
+/// the lap.
+Drive lap(double extra_m)
+{
+  Drive d;
+  const std::vector<Eigen::Vector2d> corners = {{-9, -5}, {9, -5}, {9, 5}, {-9, 5}, {-9, -5}};
+  Pose2D truth(-9, -5, 0.0), odom;
+  auto add = [&](const Pose2D& step_true)
+  {
+    truth = compose(truth, step_true);
+    const bool slip = d.truth.size() == 400;
+    odom = compose(odom, Pose2D(step_true.x * 1.03 + (slip ? 1.5 : 0.0), step_true.y, step_true.theta));
+    d.truth.push_back(truth);
+    d.odom.push_back(odom);
+  };
+  d.truth.push_back(truth);
+  d.odom.push_back(odom);
+  for (size_t c = 1; c < corners.size(); ++c)
+  {
+    const double len = (corners[c] - corners[c - 1]).norm() + (c + 1 == corners.size() ? extra_m : 0.0);
+    for (int k = 0; k < static_cast<int>(std::round(len / 0.1)); ++k)
+    {
+      add(Pose2D(0.1, 0.0, 0.0));
+    }
+    if (c + 1 < corners.size())
+    {
+      for (int k = 0; k < 9; ++k)
+      {
+        add(Pose2D(0.0, 0.0, alandr::deg2rad(10.0)));
+      }
+    }
+  }
+  return d;
+}
+
+SlamParams ringParams()
+{
+  SlamParams p;  // the CARMEN defaults, with the dense-scan matching of config/slam.yaml
+  p.map_size = 512;
+  p.submap_scans = 20;
+  p.submap_size = 160;
+  p.match_rotation_search = 0.0;
+  p.map_update_distance_thresh = 0.2;
+  p.map_update_angle_thresh = 0.3;
+  p.prior_weight_trans = 3000.0;  // where the lidar cannot say how far the robot went, the odometry does
+  p.initial_pose = Pose2D(-9, -5, 0.0);
+  return p;
+}
+
+/// Scan i of the drive at 'stamp': 6 m of range, so that in the middle of a straight only the two side walls are seen.
+ScanInput ringScan(const Drive& d, size_t i, double stamp)
+{
+  ScanInput in;
+  in.stamp = stamp;
+  in.points_base = alandr_test::simulateScan(ringWorld(), d.truth[i], 360, 2 * M_PI * 359.0 / 360.0, 6.0);
+  in.has_odom = true;
+  in.odom_pose = d.odom[i];
+  return in;
+}
+
+struct LapResult
+{
+  std::vector<Pose2D> online;
+  std::vector<Pose2D> final_poses;
+  alandr::slam::GraphSlamStats stats;
+};
+
+LapResult run(const SlamParams& p, const Drive& d)
+{
+  GraphSlam slam(p);
+  LapResult r;
+  for (size_t i = 0; i < d.truth.size(); ++i)
+  {
+    r.online.push_back(slam.update(ringScan(d, i, 0.1 * static_cast<double>(i))).pose);
+  }
+  slam.finish();
+  r.final_poses = slam.trajectory();
+  r.stats = slam.stats();
+  return r;
+}
+
+double rmse(const std::vector<Pose2D>& est, const std::vector<Pose2D>& truth)
+{
+  double sq = 0.0;
+  for (size_t i = 0; i < est.size(); ++i)
+  {
+    sq += std::pow(est[i].x - truth[i].x, 2) + std::pow(est[i].y - truth[i].y, 2);
+  }
+  return std::sqrt(sq / static_cast<double>(est.size()));
+}
+}  // namespace
+
+TEST(GraphSlam, ALapOfARingCorridorIsClosed)
+{
+  const Drive d = lap(4.0);
+  SlamParams open = ringParams();
+  open.loop_closure = false;
+  const LapResult without = run(open, d);
+  const LapResult with = run(ringParams(), d);
+  const double end_without =
+      std::hypot(without.final_poses.back().x - d.truth.back().x, without.final_poses.back().y - d.truth.back().y);
+  const double end_with =
+      std::hypot(with.final_poses.back().x - d.truth.back().x, with.final_poses.back().y - d.truth.back().y);
+  std::cout << "ring lap: front end alone RMSE " << rmse(without.final_poses, d.truth) << " m, end " << end_without
+            << " m; with loop closure RMSE " << rmse(with.final_poses, d.truth) << " m, end " << end_with << " m, "
+            << with.stats.loop_closures << " closures of " << with.stats.loop_searches << " searches, "
+            << with.stats.optimisations << " optimisations, " << with.stats.backend_cpu_ms_total << " ms back end"
+            << std::endl;
+  ASSERT_GT(end_without, 1.0) << "the slip must put the front end off for the test to mean anything";
+  EXPECT_EQ(without.stats.loop_closures, 0);
+  EXPECT_GT(with.stats.loop_closures, 0);
+  EXPECT_GT(with.stats.optimisations, 0);
+  EXPECT_LT(end_with, 0.15);
+  // The graph spreads the correction over the lap (it cannot tell where the slip was), so the lap as a whole is
+  // no worse than the front end's.
+  EXPECT_LE(rmse(with.final_poses, d.truth), rmse(without.final_poses, d.truth));
+  // The pose given out after the closure is corrected too, not only the final trajectory.
+  EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
+}
+
+TEST(GraphSlam, WithoutSubmapsItIsTheFrontEndAlone)
+{
+  const Drive d = lap(0.0);
+  SlamParams p = ringParams();
+  p.submap_scans = 0;
+  GraphSlam slam(p);
+  alandr::slam::HectorSlam hector(p);
+  for (size_t i = 0; i < 300; ++i)
+  {
+    const ScanInput in = ringScan(d, i, 0.1 * static_cast<double>(i));
+    const Pose2D a = slam.update(in).pose;
+    const Pose2D b = hector.update(in).pose;
+    ASSERT_EQ(a.x, b.x) << "scan " << i;
+    ASSERT_EQ(a.y, b.y) << "scan " << i;
+    ASSERT_EQ(a.theta, b.theta) << "scan " << i;
+  }
+  EXPECT_EQ(slam.stats().submaps, 1);
+  EXPECT_EQ(slam.stats().loop_searches, 0);
+  // The composed map is that one map.
+  alandr::grid::MapLimits limits;
+  std::vector<float> logodds;
+  slam.composeMap(limits, logodds);
+  const auto& g = hector.map().finest();
+  ASSERT_EQ(limits.sizeX(), g.limits().sizeX());
+  ASSERT_EQ(limits.sizeY(), g.limits().sizeY());
+  int differ = 0;
+  for (int y = 0; y < limits.sizeY(); ++y)
+  {
+    for (int x = 0; x < limits.sizeX(); ++x)
+    {
+      differ += logodds[static_cast<size_t>(y * limits.sizeX() + x)] != g.logOdds(x, y);
+    }
+  }
+  EXPECT_EQ(differ, 0);
+}
+
+TEST(GraphSlam, ATimeJumpKeepsThePosesSoFarAndStartsAgain)
+{
+  const Drive d = lap(0.0);
+  GraphSlam slam(ringParams());
+  std::vector<Pose2D> before;
+  for (size_t i = 0; i < 200; ++i)
+  {
+    if (i == 150)
+    {
+      before = slam.trajectory();
+    }
+    // At scan 150 the clock goes back 85 s.
+    const auto u = slam.update(ringScan(d, i, (i < 150 ? 100.0 : 0.0) + 0.1 * static_cast<double>(i)));
+    EXPECT_EQ(u.front_end.status == alandr::slam::UpdateStatus::RESET_TIME_JUMP, i == 150) << "scan " << i;
+  }
+  const auto poses = slam.trajectory();
+  ASSERT_EQ(poses.size(), 200u);
+  for (size_t i = 0; i < 150; ++i)
+  {
+    EXPECT_EQ(poses[i].x, before[i].x) << "scan " << i;
+    EXPECT_EQ(poses[i].y, before[i].y) << "scan " << i;
+  }
+  // The new map starts at the start pose again, as the front end's does.
+  EXPECT_NEAR(poses[150].x, -9.0, 1e-9);
+  EXPECT_NEAR(poses[150].y, -5.0, 1e-9);
+}
