@@ -410,7 +410,8 @@ TEST(Localizer, ScansFromElsewhereInADenseDriveAreRiddenThrough)
     EXPECT_GT(corridorDrive(believe, seed, 250, 0.05, false, glitch, elsewhere).max_err, 0.3) << "seed " << seed;
   }
   // A run of odd scans longer than laser_outlier_max_scans is believed from then on: the robot may have been carried
-  // off, and recovery must see it.
+  // off, and recovery must see it. The reference fit is learnt anew then; kept, it gated the next scans again (12
+  // scans ridden through instead of 10).
   const auto carried_off = [](size_t i) { return i >= 150; };
   const CorridorRun run =
       corridorDrive(alandr::localization::realLogParams(), 1, 200, 0.05, false, carried_off, elsewhere);
@@ -418,7 +419,8 @@ TEST(Localizer, ScansFromElsewhereInADenseDriveAreRiddenThrough)
   ASSERT_GE(run.outlier_scans.size(), static_cast<size_t>(max_scans));
   EXPECT_EQ(run.outlier_scans.front(), 150u);
   EXPECT_EQ(run.outlier_scans[max_scans - 1], 150u + max_scans - 1);
-  EXPECT_LT(run.outlier_scans.size(), 2u * max_scans) << "after the run the scans are believed, not gated again";
+  EXPECT_EQ(run.outlier_scans.size(), static_cast<size_t>(max_scans))
+      << "after the run the scans are believed, not gated again";
 }
 
 TEST(Localizer, GatingFollowsOdometryAndNoMotionUpdateForcesAnUpdate)

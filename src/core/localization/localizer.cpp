@@ -388,12 +388,19 @@ bool Localizer::acceptFit(double best_fit)
 {
   // Only a localised filter has a reference, and only the product model a per-beam fit; a run of outlier scans longer
   // than laser_outlier_max_scans is believed (the robot may have been carried off: recovery must see it).
-  const bool test = params_.laser_outlier_drop > 0.0 && model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB &&
-                    converged_ && have_reference_fit_ && outlier_run_ < params_.laser_outlier_max_scans;
-  if (test && best_fit < reference_fit_ - params_.laser_outlier_drop)
+  const bool outlier = params_.laser_outlier_drop > 0.0 && model_type_ == LaserModelType::LIKELIHOOD_FIELD_PROB &&
+                       converged_ && have_reference_fit_ && best_fit < reference_fit_ - params_.laser_outlier_drop;
+  if (outlier && outlier_run_ < params_.laser_outlier_max_scans)
   {
     ++outlier_run_;
     return false;
+  }
+  if (outlier)
+  {
+    // The run is over and the scans are believed from here on: the old reference says how well the filter fitted
+    // where it was, not where the scans now place it, so it is learnt anew (else the next scan of the same kind is
+    // gated again, and recovery sees one scan in every laser_outlier_max_scans + 1).
+    have_reference_fit_ = false;
   }
   outlier_run_ = 0;
   if (converged_)
