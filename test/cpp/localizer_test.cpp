@@ -411,7 +411,7 @@ TEST(Localizer, ScansFromElsewhereInADenseDriveAreRiddenThrough)
   }
   // A run of odd scans longer than laser_outlier_max_scans is believed from then on: the robot may have been carried
   // off, and recovery must see it. The reference fit is learnt anew then; kept, it gated the next scans again (12
-  // scans ridden through instead of 10).
+  // scans ridden through instead of 10; with sigma_hit 0.1, 24-30 over seeds 1-3).
   const auto carried_off = [](size_t i) { return i >= 150; };
   const CorridorRun run =
       corridorDrive(alandr::localization::realLogParams(), 1, 200, 0.05, false, carried_off, elsewhere);
@@ -421,6 +421,29 @@ TEST(Localizer, ScansFromElsewhereInADenseDriveAreRiddenThrough)
   EXPECT_EQ(run.outlier_scans[max_scans - 1], 150u + max_scans - 1);
   EXPECT_EQ(run.outlier_scans.size(), static_cast<size_t>(max_scans))
       << "after the run the scans are believed, not gated again";
+}
+
+TEST(Localizer, SparseStepsAreTrackedWithOdometryNoiseOfTheOdometrysSize)
+{
+  // Issue 18, sparse logs (ACES with every 5th to 11th scan left out: 1.5-2.2 m across a gap): the odometry is right
+  // to 2 % here, as the logs' is to 6-7 % (rms along the step; 0.04-0.09 rad of heading per metre). With the former
+  // noise (alpha2 = alpha3 = 0.05: 22 % of the step along it and 13 deg of heading per metre, 3-6 times the logs' own
+  // error) a 2 m step spreads the 1000 particles over +-0.45 m along and +-26 deg, too thin for a few of them to land
+  // where the scan fits: the estimate is 0.17-0.46 m off at its worst (seeds 1-5; 0.13-0.49 m over seeds 1-20; with
+  // sigma_hit 0.2 as well, 0.12-0.36 m). With the real-log noise (alpha2 = alpha3 = 0.01, 10 % and 5.7 deg per
+  // metre) it is 0.06-0.09 m (0.05-0.10 m over seeds 1-20).
+  const auto none = [](size_t) { return false; };
+  LocalizerParams wide = alandr::localization::realLogParams();
+  wide.odom_alpha2 = 0.05;
+  wide.odom_alpha3 = 0.05;
+  double wide_worst = 0.0;
+  for (unsigned seed = 1; seed <= 5; ++seed)
+  {
+    const CorridorRun run = corridorDrive(alandr::localization::realLogParams(), seed, 10, 2.0, false, none, Pose2D());
+    EXPECT_LT(run.max_err, 0.15) << "seed " << seed << ", scan " << run.worst_scan;
+    wide_worst = std::max(wide_worst, corridorDrive(wide, seed, 10, 2.0, false, none, Pose2D()).max_err);
+  }
+  EXPECT_GT(wide_worst, 0.25) << "with 0.05 the particles are spread too thin for 2 m steps";
 }
 
 TEST(Localizer, GatingFollowsOdometryAndNoMotionUpdateForcesAnUpdate)
