@@ -42,14 +42,14 @@ map_edge_margin: 1.0              # m
 time_jump_reset_s: 3.0            # s
 
 # Submaps
-submap_scans: 0                   # map updates between submap starts; 0 = one growing map (hector)
+submap_scans: 0                   # map updates between submap starts; 0 = one growing map (hector); see slam_graph.yaml
 submap_size: 512                  # cells per side of a new submap
 
 # Back end (loop closure, pose graph; with submap_scans > 0)
 loop_closure: true
 loop_search_every: 3              # graph nodes between searches
 loop_search_distance_m: 4.0       # m: finished submaps with a scan this close are searched
-loop_linear_window_m: 3.0         # m
+loop_linear_window_m: 2.0         # m
 loop_angular_window_rad: 0.5236   # rad
 loop_min_score: 0.6
 loop_min_eigen_ratio: 0.05        # a closure must fix both directions of translation

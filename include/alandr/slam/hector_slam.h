@@ -79,7 +79,7 @@ struct SlamParams
   bool loop_closure = true;                 ///< search finished submaps for loop closures
   int loop_search_every = 3;                ///< graph nodes between two searches (1: every node)
   double loop_search_distance_m = 4.0;      ///< finished submaps with a scan taken this close to the node are searched
-  double loop_linear_window_m = 3.0;        ///< search window +- this in x and y around the node's optimised pose
+  double loop_linear_window_m = 2.0;        ///< search window +- this in x and y around the node's optimised pose
   double loop_angular_window_rad = 0.5236;  ///< ... and +- this in heading
   double loop_min_score = 0.6;              ///< mean cell probability a closure must reach
   /// A closure's match must fix both directions of translation: the smaller eigenvalue of its Hessian's translation
