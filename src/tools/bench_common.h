@@ -5,7 +5,6 @@
 #define ALANDR_TOOLS_BENCH_COMMON_H
 
 #include <sys/stat.h>
-#include <time.h>
 
 #include <cstdio>
 #include <fstream>
@@ -14,18 +13,13 @@
 #include <vector>
 
 #include "alandr/common/pose2d.h"
+#include "alandr/common/thread_cpu.h"
 
 namespace alandr
 {
 namespace tools
 {
-/// CPU time of the calling thread (s): what one core spent, independent of other load on the machine.
-inline double threadCpuSeconds()
-{
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using alandr::threadCpuSeconds;  // the thread CPU timer of the per-scan figures
 
 /// Makes `dir` (one level) and writes dir/trajectory.csv: scan,t,x,y,theta, one row per pose, 6 decimals.
 /// Throws std::runtime_error naming the file when it cannot be written.

@@ -2,15 +2,16 @@
 // Graph SLAM: the Hector-style front end (HectorSlam with submaps) behind a pose graph that closes loops, as
 // cartographer's global SLAM does (Hess et al., "Real-time loop closure in 2D LIDAR SLAM", ICRA 2016, sec. V).
 // Steps per scan: (1) the front end matches the scan against its older active submap and gives its pose in the SLAM
-// (local) frame; (2) a scan that updated the map becomes a graph node, tied by one edge to each submap it went into
-// (its pose in the submap's frame, from the front end) and by one to the previous node; (3) every loop_search_every-th
-// node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton,
-// in every finished submap whose origin lies within loop_search_distance_m of the node's optimised pose and that
-// shares no scan with an active one; a match scoring at least loop_min_score becomes a loop-closure edge with a robust
-// (Huber) loss; (4) every optimize_every nodes (and at finish()) the graph is optimised with Ceres (pose_graph.h),
-// the first submap held where the start pose put it, so that map = world when the start pose is known.
-// The pose of a scan in the map is its node's (or the last node's) optimised pose composed with the front end's
-// motion since. Results are returned, never printed. Not thread-safe: one caller.
+// (local) frame; (2) a scan that updated the map becomes a graph node, tied to the previous node by the front end's
+// motion, and a new submap becomes a node tied rigidly to the scan that started it; (3) every loop_search_every-th
+// node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton, in
+// every finished submap that shares no scan with an active one and holds a scan taken within loop_search_distance_m
+// of the node's optimised pose; a match scoring at least loop_min_score that fixes both directions of translation
+// becomes a loop-closure edge with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at
+// finish()) the graph is optimised with Ceres (pose_graph.h), the first submap held where the start pose put it, so
+// that map = world when the start pose is known. The pose of a scan in the map is its node's (or the last node's)
+// optimised pose composed with the front end's motion since. Results are returned, never printed. Not thread-safe:
+// one caller. The reasons for these rules, with figures: docs/slam.md.
 #ifndef ALANDR_SLAM_GRAPH_SLAM_H
 #define ALANDR_SLAM_GRAPH_SLAM_H
 
@@ -41,7 +42,6 @@ struct GraphSlamUpdate
 {
   SlamUpdateResult front_end;  ///< the front end's result; its pose is in the SLAM (local) frame
   Pose2D pose;                 ///< base_link in the map frame: the front end's pose corrected by the graph
-  bool optimised = false;      ///< the graph was optimised during this update
   int new_closures = 0;        ///< loop closures found for this scan
 };
 

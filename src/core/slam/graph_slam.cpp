@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/slam/graph_slam.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+
+#include "alandr/common/thread_cpu.h"
 
 namespace alandr
 {
@@ -15,13 +15,6 @@ namespace slam
 {
 namespace
 {
-double threadCpuMs()
-{
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
 /// False for a scan that leaves a direction of translation free, such as two parallel walls of a corridor: it
 /// matches anywhere along it.
 bool constrainsTranslation(const Eigen::Matrix3d& hessian, double min_ratio)
@@ -156,7 +149,7 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r, GraphS
   }
   last_scan_node_ = n;
 
-  const double t0 = threadCpuMs();
+  const double t0 = 1e3 * threadCpuSeconds();
   if (r.finished_submap && params_.loop_closure)
   {
     SubmapEntry& e = submaps_[static_cast<size_t>(r.finished_submap->id)];
@@ -171,12 +164,11 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r, GraphS
     nodes_since_search_ = 0;
     u.new_closures = searchLoops(n, scan.points_base);
   }
-  stats_.backend_cpu_ms_total += threadCpuMs() - t0;
+  stats_.backend_cpu_ms_total += 1e3 * threadCpuSeconds() - t0;
   ++nodes_since_optimise_;
   if (params_.optimize_every > 0 && nodes_since_optimise_ >= params_.optimize_every && !pending_closures_.empty())
   {
     optimise();
-    u.optimised = true;
   }
 }
 
@@ -247,7 +239,7 @@ bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at) const
 
 void GraphSlam::optimise()
 {
-  const double t0 = threadCpuMs();
+  const double t0 = 1e3 * threadCpuSeconds();
   graph_.optimize(graph_options_);
   ++stats_.optimisations;
   optimised_ = true;
@@ -256,7 +248,7 @@ void GraphSlam::optimise()
   stats_.rejected_closures =
       static_cast<int>(std::count_if(closure_edges_.begin(), closure_edges_.end(),
                                      [this](size_t i) { return graph_.edgeChi2(i) > params_.loop_max_chi2; }));
-  stats_.backend_cpu_ms_total += threadCpuMs() - t0;
+  stats_.backend_cpu_ms_total += 1e3 * threadCpuSeconds() - t0;
 }
 
 void GraphSlam::finish()

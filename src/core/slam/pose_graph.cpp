@@ -2,7 +2,6 @@
 #include "alandr/slam/pose_graph.h"
 
 #include <ceres/ceres.h>
-#include <time.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -12,6 +11,8 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+
+#include "alandr/common/thread_cpu.h"
 
 namespace alandr
 {
@@ -78,13 +79,6 @@ private:
 bool finitePose(const Pose2D& p)
 {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
-}
-
-double threadCpuMs()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 const char* libraryName(ceres::SparseLinearAlgebraLibraryType library)
@@ -378,10 +372,10 @@ PoseGraphSummary PoseGraph::optimize(const PoseGraphOptions& options)
   }
 
   ceres::Solver::Summary ceres_summary;
-  const double cpu0 = threadCpuMs();
+  const double cpu0 = 1e3 * threadCpuSeconds();
   const auto wall0 = std::chrono::steady_clock::now();
   ceres::Solve(solver_options, &problem, &ceres_summary);
-  summary.cpu_ms = threadCpuMs() - cpu0;
+  summary.cpu_ms = 1e3 * threadCpuSeconds() - cpu0;
   summary.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
 
   summary.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
