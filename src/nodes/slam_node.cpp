@@ -59,7 +59,7 @@ std::string xmlToString(XmlRpc::XmlRpcValue& v)
 SlamNode::SlamNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_buffer_)
 {
   readParams(pnh);
-  slam_ = std::make_unique<slam::GraphSlam>(slam_params_);
+  slam_ = std::make_unique<slam::GraphSlam>(slam_params_, true);  // loop closure in a thread of its own
 
   map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   map_metadata_pub_ = nh.advertise<nav_msgs::MapMetaData>("map_metadata", 1, true);
@@ -314,7 +314,7 @@ slam::SlamUpdateResult SlamNode::updateSlam(const slam::ScanInput& in, double wa
   const slam::SlamUpdateResult& r = u.front_end;
   if (u.new_closures > 0)
   {
-    const slam::GraphSlamStats& st = slam_->stats();
+    const slam::GraphSlamStats st = slam_->stats();
     ROS_INFO_STREAM("slam_node: " << u.new_closures << " loop closure(s) at scan " << scans_ + 1 << " ("
                                   << st.loop_closures << " in " << st.nodes << " nodes, " << st.submaps << " submaps)");
   }

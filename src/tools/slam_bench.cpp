@@ -275,7 +275,7 @@ int main(int argc, char** argv)
       m = alandr::eval::evaluateTrajectory(est, ref);
       m_online = alandr::eval::evaluateTrajectory(online, ref);
     }
-    const slam::GraphSlamStats& g = s.stats();
+    const slam::GraphSlamStats g = s.stats();
     if (!out_dir.empty())
     {
       std::vector<double> stamps;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // GraphSlam: a lap of a ring corridor with a wheel slip where the lidar cannot see it, so the front end alone comes
-// back 1.6 m off the start; loop closure brings it back. Also: no
+// back 1.6 m off the start; loop closure brings it back, inside update() and in the background. Also: no
 // submaps = the front end alone (same poses, no graph work), the composed map, a reset on a time jump.
 #include <gtest/gtest.h>
 
@@ -106,9 +106,9 @@ struct LapResult
   alandr::slam::GraphSlamStats stats;
 };
 
-LapResult run(const SlamParams& p, const Drive& d)
+LapResult run(const SlamParams& p, const Drive& d, bool background = false)
 {
-  GraphSlam slam(p);
+  GraphSlam slam(p, background);
   LapResult r;
   for (size_t i = 0; i < d.truth.size(); ++i)
   {
@@ -157,6 +157,24 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
   EXPECT_LE(rmse(with.final_poses, d.truth), rmse(without.final_poses, d.truth));
   // The pose given out after the closure is corrected too, not only the final trajectory.
   EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
+}
+
+TEST(GraphSlam, InTheBackgroundTheLapIsClosedToo)
+{
+  // The search and the optimisation in their own thread, on a copy of the graph: when they finish is up to the
+  // scheduler, the result after finish() is not.
+  const Drive d = lap(4.0);
+  const LapResult with = run(ringParams(), d, true);
+  EXPECT_GT(with.stats.loop_closures, 0);
+  EXPECT_GT(with.stats.optimisations, 0);
+  EXPECT_LT(std::hypot(with.final_poses.back().x - d.truth.back().x, with.final_poses.back().y - d.truth.back().y),
+            0.15);
+  // Destroyed while work is queued: the thread stops, nothing hangs.
+  GraphSlam slam(ringParams(), true);
+  for (size_t i = 0; i < 300; ++i)
+  {
+    slam.update(ringScan(d, i, 0.1 * static_cast<double>(i)));
+  }
 }
 
 TEST(GraphSlam, WithoutSubmapsItIsTheFrontEndAlone)

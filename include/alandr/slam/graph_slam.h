@@ -10,12 +10,19 @@
 // becomes a loop-closure edge with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at
 // finish()) the graph is optimised with Ceres (pose_graph.h), the first submap held where the start pose put it, so
 // that map = world when the start pose is known. The pose of a scan in the map is its node's (or the last node's)
-// optimised pose composed with the front end's motion since. Results are returned, never printed. Not thread-safe:
-// one caller. The reasons for these rules, with figures: docs/slam.md.
+// optimised pose composed with the front end's motion since. Results are returned, never printed.
+// Threads: one caller. With background = true the loop-closure search and the optimisation (steps 3-4) run in a
+// thread of their own, on a copy of the graph, and their result is taken in when it is done (slam_node); with false
+// (slam_bench, the tests) they run inside update(), so that a run is repeatable to the bit. The reasons for these
+// rules, with figures: docs/slam.md.
 #ifndef ALANDR_SLAM_GRAPH_SLAM_H
 #define ALANDR_SLAM_GRAPH_SLAM_H
 
+#include <condition_variable>
+#include <deque>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "alandr/slam/correlative_matcher.h"
@@ -35,28 +42,29 @@ struct GraphSlamStats
   int loop_closures = 0;      ///< closures accepted into the graph
   int rejected_closures = 0;  ///< closures whose residual after the last optimisation exceeds loop_max_chi2
   int optimisations = 0;
-  double backend_cpu_ms_total = 0.0;  ///< search + optimisation, CPU time of the calling thread
+  double backend_cpu_ms_total = 0.0;  ///< matcher set-up, search and optimisation: CPU time of the thread doing them
 };
 
 struct GraphSlamUpdate
 {
   SlamUpdateResult front_end;  ///< the front end's result; its pose is in the SLAM (local) frame
   Pose2D pose;                 ///< base_link in the map frame: the front end's pose corrected by the graph
-  int new_closures = 0;        ///< loop closures found for this scan
+  int new_closures = 0;        ///< loop closures accepted since the previous update (in the background: by then)
 };
 
 class GraphSlam
 {
 public:
-  /// Throws std::invalid_argument (SlamParams::validate) on bad parameters.
-  explicit GraphSlam(const SlamParams& params);
+  /// Throws std::invalid_argument (SlamParams::validate) on bad parameters. background: see the file comment.
+  explicit GraphSlam(const SlamParams& params, bool background = false);
+  ~GraphSlam();
 
   GraphSlam(const GraphSlam&) = delete;
   GraphSlam& operator=(const GraphSlam&) = delete;
 
   GraphSlamUpdate update(const ScanInput& scan);
-  /// Optimises the graph once more (closures found since the last optimisation are used). The poses returned by
-  /// trajectory() are then final.
+  /// Waits for the background work, then optimises the graph once more if closures came since the last
+  /// optimisation. The poses returned by trajectory() are then final.
   void finish();
 
   /// Clears the map and the graph; the next scan starts a new map at 'pose' (the poses so far are forgotten).
@@ -67,17 +75,14 @@ public:
     front_end_.setPaused(paused);
   }
   /// Map pose of the last scan, as update() returned it.
-  const Pose2D& pose() const
+  Pose2D pose() const
   {
     return pose_;
   }
 
   /// Map pose of every scan given to update() since the last reset(), at the graph's current optimisation.
   std::vector<Pose2D> trajectory() const;
-  const GraphSlamStats& stats() const
-  {
-    return stats_;
-  }
+  GraphSlamStats stats() const;
   const HectorSlam& frontEnd() const
   {
     return front_end_;
@@ -91,7 +96,7 @@ private:
   {
     std::shared_ptr<const Submap> submap;
     int node = -1;                                ///< its node in the graph
-    std::unique_ptr<CorrelativeMatcher> matcher;  ///< once finished
+    std::unique_ptr<CorrelativeMatcher> matcher;  ///< once finished (never replaced: the search keeps a pointer)
     std::vector<int> scan_nodes;                  ///< the scan nodes inserted into it
   };
   struct ScanPose
@@ -100,34 +105,65 @@ private:
     Pose2D from_node;  ///< the front end's motion from that node to the scan
     Pose2D pose;       ///< the map pose until the graph is first optimised (the front end's: map = SLAM frame)
   };
-  /// Map pose of a scan at the graph's current optimisation.
-  Pose2D mapPose(const ScanPose& s) const;
+  /// Back-end work, run inside update() or by the background thread.
+  struct Job
+  {
+    enum Kind
+    {
+      MATCHER,   ///< precompute the search grids of finished submap 'id'
+      SEARCH,    ///< search node 'id' in the finished submaps up to 'newest_searchable'
+      OPTIMISE,  ///< optimise the graph
+    } kind = OPTIMISE;
+    int id = -1;
+    int newest_searchable = -1;
+    std::vector<Eigen::Vector2d> points;  ///< the node's scan (SEARCH)
+  };
 
+  // Called with mutex_ held.
+  Pose2D mapPose(const ScanPose& s) const;
   void clearGraph();
-  void addNode(const ScanInput& scan, const SlamUpdateResult& r, GraphSlamUpdate& u);
-  int searchLoops(int node, const std::vector<Eigen::Vector2d>& points_base);
   /// True when one of the submap's scans was taken within loop_search_distance_m of 'at' (map frame, optimised).
   bool passedNear(const SubmapEntry& e, const Pose2D& at) const;
-  void optimise();
   /// Map pose of a SLAM-frame pose, as node 'node' (optimised) and the front end's motion from it place it.
   Pose2D predictFromNode(int node, const Pose2D& local) const;
 
+  // Called without it.
+  void addNode(const ScanInput& scan, const SlamUpdateResult& r);
+  void submit(Job job);
+  void run(const Job& job);
+  void buildMatcher(int submap);
+  void searchLoops(const Job& job);
+  void optimise();
+  void waitIdle();
+  void work();
+
   SlamParams params_;
   HectorSlam front_end_;
-  PoseGraph graph_;
   PoseGraphOptions graph_options_;
   ScanMatcher refine_matcher_;
-  std::vector<SubmapEntry> submaps_;  ///< by submap id
-  std::vector<Pose2D> node_local_;    ///< front-end pose of each graph node (SLAM frame); submap nodes: their origin
-  std::vector<ScanPose> scans_;
-  int last_scan_node_ = -1;
-  bool optimised_ = false;  ///< the graph was optimised since the last reset: map and SLAM frame differ
-  Pose2D pose_;
+  // Front-end side, touched by the caller only.
   int nodes_since_search_ = 0;
   int nodes_since_optimise_ = 0;
+  int closures_reported_ = 0;
+  Pose2D pose_;
+
+  mutable std::mutex mutex_;  ///< guards everything below
+  PoseGraph graph_;
+  std::deque<SubmapEntry> submaps_;  ///< by submap id (a deque: entries stay in place as it grows)
+  std::vector<Pose2D> node_local_;   ///< front-end pose of each graph node (SLAM frame); submap nodes: their origin
+  std::vector<ScanPose> scans_;
+  int last_scan_node_ = -1;
+  bool optimised_ = false;                ///< the graph was optimised since the last reset: map and SLAM frame differ
   std::vector<size_t> closure_edges_;     ///< graph edge index of every closure
   std::vector<size_t> pending_closures_;  ///< ... of those not yet optimised
   GraphSlamStats stats_;
+  // The background thread.
+  bool background_ = false;
+  std::condition_variable cv_;
+  std::deque<Job> jobs_;
+  bool busy_ = false;
+  bool stop_ = false;
+  std::thread worker_;
 };
 }  // namespace slam
 }  // namespace alandr

@@ -31,10 +31,28 @@ Eigen::Matrix3d information(double sigma_m, double sigma_rad)
 }
 }  // namespace
 
-GraphSlam::GraphSlam(const SlamParams& params) : params_(params), front_end_(params), pose_(params.initial_pose)
+GraphSlam::GraphSlam(const SlamParams& params, bool background)
+    : params_(params), front_end_(params), pose_(params.initial_pose), background_(background)
 {
   graph_options_.loss = "huber";
   graph_options_.loss_scale = params_.loop_huber_scale;
+  if (background_)
+  {
+    worker_ = std::thread(&GraphSlam::work, this);
+  }
+}
+
+GraphSlam::~GraphSlam()
+{
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  if (worker_.joinable())
+  {
+    worker_.join();
+  }
 }
 
 Pose2D GraphSlam::predictFromNode(int node, const Pose2D& local) const
@@ -54,6 +72,8 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
   if (r.status == UpdateStatus::RESET_TIME_JUMP)
   {
     // The front end starts a new map: the scans so far keep their poses, the graph starts again.
+    waitIdle();
+    std::lock_guard<std::mutex> lock(mutex_);
     for (auto& p : scans_)
     {
       p = ScanPose{-1, Pose2D(), mapPose(p)};
@@ -62,8 +82,9 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
   }
   if (r.map_updated)
   {
-    addNode(scan, r, u);
+    addNode(scan, r);
   }
+  std::lock_guard<std::mutex> lock(mutex_);
   ScanPose p;
   p.node = last_scan_node_;
   if (p.node >= 0)
@@ -74,6 +95,8 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
   scans_.push_back(p);
   u.pose = mapPose(p);
   pose_ = u.pose;
+  u.new_closures = stats_.loop_closures - closures_reported_;
+  closures_reported_ = stats_.loop_closures;
   return u;
 }
 
@@ -88,113 +111,186 @@ void GraphSlam::clearGraph()
   optimised_ = false;
   nodes_since_search_ = 0;
   nodes_since_optimise_ = 0;
+  closures_reported_ = stats_.loop_closures;
 }
 
 void GraphSlam::reset(const Pose2D& pose)
 {
+  waitIdle();
   front_end_.reset(pose);
+  std::lock_guard<std::mutex> lock(mutex_);
   clearGraph();
   scans_.clear();
   pose_ = pose;
 }
 
-void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r, GraphSlamUpdate& u)
+void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r)
 {
   const Eigen::Matrix3d local_info = information(params_.local_sigma_m, params_.local_sigma_rad);
-  // Submaps this scan started get their node first, placed as the last scan node predicts.
-  for (const auto& active : front_end_.activeSubmaps())
+  bool pending = false;
+  int n = -1;
   {
-    if (active->id < static_cast<int>(submaps_.size()))
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Submaps this scan started get their node first, placed as the last scan node predicts.
+    for (const auto& active : front_end_.activeSubmaps())
     {
-      continue;
+      if (active->id < static_cast<int>(submaps_.size()))
+      {
+        continue;
+      }
+      SubmapEntry e;
+      e.submap = active;
+      e.node = graph_.addNode(predictFromNode(last_scan_node_, active->origin));
+      node_local_.push_back(active->origin);
+      if (submaps_.empty())
+      {
+        graph_.setFixed(e.node);  // map = world: the first submap stays where the start pose put it
+      }
+      submaps_.push_back(std::move(e));
+      ++stats_.submaps;
     }
-    SubmapEntry e;
-    e.submap = active;
-    e.node = graph_.addNode(predictFromNode(last_scan_node_, active->origin));
-    node_local_.push_back(active->origin);
-    if (submaps_.empty())
+    n = graph_.addNode(predictFromNode(last_scan_node_, r.pose));
+    node_local_.push_back(r.pose);
+    ++stats_.nodes;
+    for (int id : r.inserted_into)
     {
-      graph_.setFixed(e.node);  // map = world: the first submap stays where the start pose put it
+      SubmapEntry& e = submaps_[static_cast<size_t>(id)];
+      if (e.scan_nodes.empty())
+      {
+        // A submap is rigid and moves with the scan that started it.
+        PoseGraphEdge edge;
+        edge.from = n;
+        edge.to = e.node;
+        edge.relative = between(r.pose, e.submap->origin);
+        edge.information = local_info;
+        graph_.addEdge(edge);
+      }
+      e.scan_nodes.push_back(n);
     }
-    submaps_.push_back(std::move(e));
-    ++stats_.submaps;
-  }
-  const int n = graph_.addNode(predictFromNode(last_scan_node_, r.pose));
-  node_local_.push_back(r.pose);
-  ++stats_.nodes;
-  for (int id : r.inserted_into)
-  {
-    SubmapEntry& e = submaps_[static_cast<size_t>(id)];
-    if (e.scan_nodes.empty())
+    if (last_scan_node_ >= 0)
     {
-      // A submap is rigid and moves with the scan that started it.
+      // The front end's motion between two nodes, as uncertain as local_sigma_* say.
       PoseGraphEdge edge;
-      edge.from = n;
-      edge.to = e.node;
-      edge.relative = between(r.pose, e.submap->origin);
+      edge.from = last_scan_node_;
+      edge.to = n;
+      edge.relative = between(node_local_[static_cast<size_t>(last_scan_node_)], r.pose);
       edge.information = local_info;
       graph_.addEdge(edge);
     }
-    e.scan_nodes.push_back(n);
+    last_scan_node_ = n;
   }
-  if (last_scan_node_ >= 0)
-  {
-    // The front end's motion between two nodes, as uncertain as local_sigma_* say.
-    PoseGraphEdge edge;
-    edge.from = last_scan_node_;
-    edge.to = n;
-    edge.relative = between(node_local_[static_cast<size_t>(last_scan_node_)], r.pose);
-    edge.information = local_info;
-    graph_.addEdge(edge);
-  }
-  last_scan_node_ = n;
-
-  const double t0 = 1e3 * threadCpuSeconds();
   if (r.finished_submap && params_.loop_closure)
   {
-    SubmapEntry& e = submaps_[static_cast<size_t>(r.finished_submap->id)];
-    CorrelativeMatcherParams cp;
-    cp.linear_window_m = params_.loop_linear_window_m;
-    cp.angular_window_rad = params_.loop_angular_window_rad;
-    cp.min_score = params_.loop_min_score;
-    e.matcher = std::make_unique<CorrelativeMatcher>(r.finished_submap->map->finest(), cp);
+    Job job;
+    job.kind = Job::MATCHER;
+    job.id = r.finished_submap->id;
+    submit(std::move(job));
   }
   if (params_.loop_closure && ++nodes_since_search_ >= params_.loop_search_every)
   {
     nodes_since_search_ = 0;
-    u.new_closures = searchLoops(n, scan.points_base);
+    Job job;
+    job.kind = Job::SEARCH;
+    job.id = n;
+    // A finished submap that shares scans with an active one (the newest finished) overlaps the robot's view
+    // anyway: matching it closes no loop.
+    job.newest_searchable = front_end_.activeSubmaps().front()->id - 2;
+    job.points = scan.points_base;
+    submit(std::move(job));
   }
-  stats_.backend_cpu_ms_total += 1e3 * threadCpuSeconds() - t0;
-  ++nodes_since_optimise_;
-  if (params_.optimize_every > 0 && nodes_since_optimise_ >= params_.optimize_every && !pending_closures_.empty())
   {
-    optimise();
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending = !pending_closures_.empty();
+  }
+  if (params_.optimize_every > 0 && ++nodes_since_optimise_ >= params_.optimize_every && pending)
+  {
+    nodes_since_optimise_ = 0;
+    submit(Job());
   }
 }
 
-int GraphSlam::searchLoops(int node, const std::vector<Eigen::Vector2d>& points_base)
+void GraphSlam::submit(Job job)
 {
-  if (points_base.size() < static_cast<size_t>(params_.match_min_points))
+  if (!background_)
   {
-    return 0;
+    run(job);
+    return;
   }
-  const Pose2D at = graph_.pose(node);
-  // A finished submap that shares scans with an active one (the newest finished) overlaps the robot's view anyway:
-  // matching it closes no loop.
-  const int newest_searchable = front_end_.activeSubmaps().front()->id - 2;
-  int found = 0;
-  for (int id = 0; id <= newest_searchable && id < static_cast<int>(submaps_.size()); ++id)
   {
-    const SubmapEntry& e = submaps_[static_cast<size_t>(id)];
-    if (!e.matcher || !passedNear(e, at))
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  cv_.notify_all();
+}
+
+void GraphSlam::run(const Job& job)
+{
+  const double t0 = threadCpuSeconds();
+  switch (job.kind)
+  {
+    case Job::MATCHER:
+      buildMatcher(job.id);
+      break;
+    case Job::SEARCH:
+      searchLoops(job);
+      break;
+    case Job::OPTIMISE:
+      optimise();
+      break;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_.backend_cpu_ms_total += 1e3 * (threadCpuSeconds() - t0);
+}
+
+void GraphSlam::buildMatcher(int submap)
+{
+  std::shared_ptr<const Submap> s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s = submaps_[static_cast<size_t>(submap)].submap;
+  }
+  CorrelativeMatcherParams cp;
+  cp.linear_window_m = params_.loop_linear_window_m;
+  cp.angular_window_rad = params_.loop_angular_window_rad;
+  cp.min_score = params_.loop_min_score;
+  auto matcher = std::make_unique<CorrelativeMatcher>(s->map->finest(), cp);  // a finished submap no longer changes
+  std::lock_guard<std::mutex> lock(mutex_);
+  submaps_[static_cast<size_t>(submap)].matcher = std::move(matcher);
+}
+
+void GraphSlam::searchLoops(const Job& job)
+{
+  if (job.points.size() < static_cast<size_t>(params_.match_min_points))
+  {
+    return;
+  }
+  struct Candidate
+  {
+    int node;
+    std::shared_ptr<const Submap> submap;
+    const CorrelativeMatcher* matcher;
+    Pose2D seed;  ///< the node's pose in the submap's SLAM-frame coordinates, as the graph has it now
+  };
+  std::vector<Candidate> candidates;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Pose2D at = graph_.pose(job.id);
+    for (int id = 0; id <= job.newest_searchable && id < static_cast<int>(submaps_.size()); ++id)
     {
-      continue;
+      const SubmapEntry& e = submaps_[static_cast<size_t>(id)];
+      if (e.matcher && passedNear(e, at))
+      {
+        candidates.push_back(
+            {e.node, e.submap, e.matcher.get(), compose(e.submap->origin, between(graph_.pose(e.node), at))});
+      }
     }
-    const Pose2D submap_pose = graph_.pose(e.node);
-    // The node's pose in the submap's SLAM-frame coordinates, as the graph has it now.
-    const Pose2D seed = compose(e.submap->origin, between(submap_pose, at));
-    ++stats_.loop_searches;
-    const CorrelativeMatch m = e.matcher->match(points_base, seed);
+  }
+  const Eigen::Vector3d floor(params_.loop_sigma_m * params_.loop_sigma_m, params_.loop_sigma_m * params_.loop_sigma_m,
+                              params_.loop_sigma_rad * params_.loop_sigma_rad);
+  std::vector<PoseGraphEdge> closures;
+  for (const Candidate& c : candidates)
+  {
+    const CorrelativeMatch m = c.matcher->match(job.points, c.seed);
     if (!m.found)
     {
       continue;
@@ -202,28 +298,29 @@ int GraphSlam::searchLoops(int node, const std::vector<Eigen::Vector2d>& points_
     // The lattice pose refined on the finest level; the refined match's covariance (large along a corridor, where
     // the scan cannot say how far along it is) plus the closure's own uncertainty becomes the edge's: an ambiguous
     // closure then only constrains what the scan sees.
-    const MatchResult fine = refine_matcher_.match(e.submap->map->finest(), points_base, m.pose, 10);
+    const MatchResult fine = refine_matcher_.match(c.submap->map->finest(), job.points, m.pose, 10);
     if (fine.degenerate || translationNorm(between(m.pose, fine.pose)) > 2.0 * params_.map_resolution ||
         !constrainsTranslation(fine.hessian, params_.loop_min_eigen_ratio))
     {
       continue;
     }
-    const Eigen::Vector3d floor(params_.loop_sigma_m * params_.loop_sigma_m,
-                                params_.loop_sigma_m * params_.loop_sigma_m,
-                                params_.loop_sigma_rad * params_.loop_sigma_rad);
     PoseGraphEdge edge;
-    edge.from = e.node;
-    edge.to = node;
-    edge.relative = between(e.submap->origin, fine.pose);  // the submap frame is axis-aligned: same axes as the match
+    edge.from = c.node;
+    edge.to = job.id;
+    edge.relative = between(c.submap->origin, fine.pose);  // the submap frame is axis-aligned: same axes as the match
     edge.information = (fine.covariance + Eigen::Matrix3d(floor.asDiagonal())).inverse();
     edge.robust = true;
+    closures.push_back(edge);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_.loop_searches += static_cast<int>(candidates.size());
+  for (const PoseGraphEdge& edge : closures)
+  {
     graph_.addEdge(edge);
     closure_edges_.push_back(graph_.edges() - 1);
     pending_closures_.push_back(graph_.edges() - 1);
     ++stats_.loop_closures;
-    ++found;
   }
-  return found;
 }
 
 bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at) const
@@ -239,24 +336,83 @@ bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at) const
 
 void GraphSlam::optimise()
 {
-  const double t0 = 1e3 * threadCpuSeconds();
-  graph_.optimize(graph_options_);
+  // On a copy, so that scans keep coming in meanwhile; nodes added since are then moved with the newest scan node
+  // the copy had.
+  PoseGraph copy;
+  size_t optimised_closures = 0;
+  int anchor = -1;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    copy = graph_;
+    optimised_closures = pending_closures_.size();
+    anchor = last_scan_node_;
+  }
+  copy.optimize(graph_options_);
+  std::lock_guard<std::mutex> lock(mutex_);
+  const Pose2D correction = compose(copy.pose(anchor), inverse(graph_.pose(anchor)));
+  for (size_t i = 0; i < graph_.nodes(); ++i)
+  {
+    const int node = static_cast<int>(i);
+    graph_.setPose(node, i < copy.nodes() ? copy.pose(node) : compose(correction, graph_.pose(node)));
+  }
+  pending_closures_.erase(pending_closures_.begin(),
+                          pending_closures_.begin() + static_cast<std::ptrdiff_t>(optimised_closures));
   ++stats_.optimisations;
   optimised_ = true;
-  nodes_since_optimise_ = 0;
-  pending_closures_.clear();
   stats_.rejected_closures =
       static_cast<int>(std::count_if(closure_edges_.begin(), closure_edges_.end(),
                                      [this](size_t i) { return graph_.edgeChi2(i) > params_.loop_max_chi2; }));
-  stats_.backend_cpu_ms_total += 1e3 * threadCpuSeconds() - t0;
+}
+
+void GraphSlam::waitIdle()
+{
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait(lock, [this] { return jobs_.empty() && !busy_; });
+}
+
+void GraphSlam::work()
+{
+  for (;;)
+  {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+      if (stop_)
+      {
+        return;  // what is queued is dropped: the graph goes with this object
+      }
+      job = std::move(jobs_.front());
+      jobs_.pop_front();
+      busy_ = true;
+    }
+    run(job);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      busy_ = false;
+    }
+    cv_.notify_all();
+  }
 }
 
 void GraphSlam::finish()
 {
-  if (!pending_closures_.empty())
+  waitIdle();
+  bool pending = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending = !pending_closures_.empty();
+  }
+  if (pending)
   {
     optimise();
   }
+}
+
+GraphSlamStats GraphSlam::stats() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
 }
 
 Pose2D GraphSlam::mapPose(const ScanPose& s) const
@@ -266,6 +422,7 @@ Pose2D GraphSlam::mapPose(const ScanPose& s) const
 
 std::vector<Pose2D> GraphSlam::trajectory() const
 {
+  std::lock_guard<std::mutex> lock(mutex_);
   std::vector<Pose2D> poses;
   poses.reserve(scans_.size());
   for (const auto& s : scans_)
@@ -277,6 +434,7 @@ std::vector<Pose2D> GraphSlam::trajectory() const
 
 void GraphSlam::composeMap(grid::MapLimits& limits, std::vector<float>& logodds) const
 {
+  std::lock_guard<std::mutex> lock(mutex_);
   const double res = params_.map_resolution;
   if (submaps_.empty())
   {
