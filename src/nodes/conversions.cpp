@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "alandr/nodes/conversions.h"
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -110,10 +109,11 @@ void toOccupancyGridMsg(const grid::MapLimits& limits, const std::vector<float>&
   msg.info.height = static_cast<uint32_t>(limits.sizeY());
   msg.info.origin = toPoseMsg(Pose2D(limits.origin().x(), limits.origin().y(), 0.0));
   msg.data.resize(logodds.size());
-  std::transform(logodds.begin(), logodds.end(), msg.data.begin(),
-                 [](float l) {
-                   return static_cast<int8_t>(l == 0.0f ? -1 : l > 0.0f ? 100 : 0);
-                 });
+  for (size_t k = 0; k < logodds.size(); ++k)
+  {
+    const float l = logodds[k];
+    msg.data[k] = static_cast<int8_t>(l == 0.0f ? -1 : (l > 0.0f ? 100 : 0));
+  }
 }
 
 bool isValidFrameId(const std::string& frame)
