@@ -3,11 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include "alandr/common/angles.h"
+#include "alandr/common/param_check.h"
 
 namespace alandr
 {
@@ -24,12 +23,7 @@ constexpr int MAX_DEPTH = 12;
 
 void require(bool ok, const std::string& name, double value, const std::string& rule)
 {
-  if (!ok)
-  {
-    std::ostringstream ss;
-    ss << "correlative matcher parameter " << name << " = " << value << ": " << rule;
-    throw std::invalid_argument(ss.str());
-  }
+  requireParam(ok, "correlative matcher parameter", name, value, rule);
 }
 
 /// Cell of the world point (x, y): MapLimits::cellIndex with the division replaced by a product and the coordinates

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "alandr/common/param_check.h"
+
 namespace alandr
 {
 namespace slam
@@ -13,12 +15,7 @@ namespace
 {
 void require(bool ok, const std::string& name, double value, const std::string& rule)
 {
-  if (!ok)
-  {
-    std::ostringstream ss;
-    ss << "slam parameter " << name << " = " << value << ": " << rule;
-    throw std::invalid_argument(ss.str());
-  }
+  requireParam(ok, "slam parameter", name, value, rule);
 }
 }  // namespace
 

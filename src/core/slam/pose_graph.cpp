@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "alandr/common/param_check.h"
 #include "alandr/common/thread_cpu.h"
 
 namespace alandr
@@ -21,11 +22,9 @@ namespace slam
 namespace
 {
 template <typename T>
-void throwOption(const char* name, const T& value, const char* rule)
+[[noreturn]] void throwOption(const char* name, const T& value, const char* rule)
 {
-  std::ostringstream ss;
-  ss << "pose graph option " << name << " = " << value << ": " << rule;
-  throw std::invalid_argument(ss.str());
+  throwBadParam("pose graph option", name, value, rule);
 }
 
 std::string edgeName(int from, int to)
