@@ -186,17 +186,21 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r)
     job.id = r.finished_submap->id;
     submit(std::move(job));
   }
+  // A finished submap that shares scans with an active one (the newest finished) overlaps the robot's view anyway:
+  // matching it closes no loop. Until there is an older one (always, with one map) no search is queued.
+  const int newest_searchable = front_end_.activeSubmaps().front()->id - 2;
   if (params_.loop_closure && ++nodes_since_search_ >= params_.loop_search_every)
   {
     nodes_since_search_ = 0;
-    Job job;
-    job.kind = Job::SEARCH;
-    job.id = n;
-    // A finished submap that shares scans with an active one (the newest finished) overlaps the robot's view
-    // anyway: matching it closes no loop.
-    job.newest_searchable = front_end_.activeSubmaps().front()->id - 2;
-    job.points = scan.points_base;
-    submit(std::move(job));
+    if (newest_searchable >= 0)
+    {
+      Job job;
+      job.kind = Job::SEARCH;
+      job.id = n;
+      job.newest_searchable = newest_searchable;
+      job.points = scan.points_base;
+      submit(std::move(job));
+    }
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
