@@ -39,8 +39,8 @@ corner_tolerance_m: 0.02
 goal_tolerance_m: 0.03
 
 # Turns in place and the final yaw (both controllers)
-turn_gain: 1.5                # rad/s per rad
-max_turn_rate: 1.0            # rad/s
+turn_gain: 3.0                # rad/s per rad
+max_turn_rate: 2.0            # rad/s
 min_turn_rate: 0.15           # rad/s
 yaw_tolerance_rad: 0.03
 
@@ -49,6 +49,16 @@ yaw_tolerance_rad: 0.03
 # sharp_turn_rad 0, it starts afresh and turns in place first
 sharp_turn_rad: 0.5
 continue_distance_m: 0.3      # m
+
+# Speed profile (both controllers, alandr.control.speed_profile): braking at profile_accel_mps2 before the goal and
+# the vertices the law turns in place at (PD: stop_angle_rad, pursuit: turn_in_place_rad), slower through bends, and
+# from clearance_v_min at zero clearance beyond the robot's radius (the planner sends it per waypoint) up to the top
+# speed (v_fast, v_max) at clearance_fast_m. false = each law's own speeds (PD: equation (3) as the report has it)
+speed_profile: true
+profile_accel_mps2: 0.4       # m/s^2
+profile_v_floor: 0.05         # m/s
+clearance_v_min: 0.15         # m/s
+clearance_fast_m: 0.25        # m
 
 # Safety and progress
 stop_distance_m: 0.15         # obstacle closer than this ahead of the footprint stops the robot

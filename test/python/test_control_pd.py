@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The report's PD law against hand-computed wheel speeds for each branch of the V_c rule (DESIGN.md (1)-(3))."""
+"""The report's PD law against hand-computed wheel speeds for each branch of the V_c rule (DESIGN.md (1)-(3)): the
+law as the report has it, without the speed profile (``speed_profile`` false, REPORT below)."""
 import math
 
 import numpy as np
@@ -13,6 +14,7 @@ from alandr.robot import load_robot
 R = 0.0975  # config/robot.yaml wheel_radius
 TRACK = 0.331  # config/robot.yaml wheel_track
 PATH = np.array([[1.0, 0.0], [2.0, 0.0]])
+REPORT = FollowerParams(speed_profile=False)  # equation (3) as it is
 
 
 def check(cmd, wl, wr):
@@ -28,21 +30,21 @@ def test_robot_numbers_are_the_shared_ones():
 
 
 def test_branch_large_angle_error_stops_and_turns():
-    pd = PdFollower(PATH)
+    pd = PdFollower(PATH, params=REPORT)
     cmd = pd.compute((0.0, 0.0, -0.6), 0.0)  # theta_e = +0.6 rad > pi/6; first sample: rate 0
     check(cmd, (0.0 - 0.25 * 0.6) / R, (0.0 + 0.25 * 0.6) / R)  # -1.538462, +1.538462
     assert cmd.v == 0.0 and cmd.omega > 0, 'a waypoint to the left turns the robot left'
 
 
 def test_branch_large_angle_rate_stops():
-    pd = PdFollower(PATH, params=FollowerParams(derivative_filter_s=0.0))  # raw finite difference
+    pd = PdFollower(PATH, params=FollowerParams(speed_profile=False, derivative_filter_s=0.0))  # raw finite difference
     pd.compute((0.0, 0.0, 0.0), 0.0)  # theta_e = 0
     cmd = pd.compute((0.0, 0.0, -0.02), 0.1)  # theta_e = 0.02, rate = 0.2 rad/s > 0.1
     check(cmd, (0.0 - 0.25 * 0.02 - 0.5 * 0.2) / R, (0.0 + 0.25 * 0.02 + 0.5 * 0.2) / R)  # -1.076923, +1.076923
 
 
 def test_rate_filter_is_a_first_order_low_pass():
-    pd = PdFollower(PATH)  # derivative_filter_s = 0.15: alpha = 0.15 / (0.15 + 0.1) = 0.6
+    pd = PdFollower(PATH, params=REPORT)  # derivative_filter_s = 0.15: alpha = 0.15 / (0.15 + 0.1) = 0.6
     pd.compute((0.0, 0.0, 0.0), 0.0)
     cmd = pd.compute((0.0, 0.0, -0.02), 0.1)  # filtered rate 0.4 * 0.2 = 0.08 < 0.1: V_c = 0.3 (d = 1 m)
     assert pd.theta_rate == pytest.approx(0.08)
@@ -50,31 +52,31 @@ def test_rate_filter_is_a_first_order_low_pass():
 
 
 def test_branch_near_waypoint_slow():
-    pd = PdFollower(PATH)
+    pd = PdFollower(PATH, params=REPORT)
     cmd = pd.compute((0.85, 0.0, 0.1), 0.0)  # d = 0.15 < 0.2, theta_e = -0.1
     check(cmd, (0.1 + 0.25 * 0.1) / R, (0.1 - 0.25 * 0.1) / R)  # 1.282051, 0.769231
 
 
 def test_branch_far_fast():
-    pd = PdFollower(PATH)
+    pd = PdFollower(PATH, params=REPORT)
     cmd = pd.compute((0.0, 0.0, 0.1), 0.0)  # d = 1, theta_e = -0.1
     check(cmd, (0.3 + 0.25 * 0.1) / R, (0.3 - 0.25 * 0.1) / R)  # 3.333333, 2.820513
     assert cmd.state == 'follow' and cmd.target_index == 0
 
 
 def test_boundaries_of_the_rule():
-    pd = PdFollower(PATH)
+    pd = PdFollower(PATH, params=REPORT)
     assert pd.speed(math.pi / 6, 0.0, 1.0) == 0.3 and pd.speed(math.pi / 6 + 1e-6, 0.0, 1.0) == 0.0
     assert pd.speed(0.0, 0.1, 1.0) == 0.3 and pd.speed(0.0, -0.1 - 1e-6, 1.0) == 0.0
     assert pd.speed(0.0, 0.0, 0.2) == 0.3 and pd.speed(0.0, 0.0, 0.2 - 1e-6) == 0.1
 
 
 def test_switches_waypoint_within_five_centimetres_and_resets_the_rate():
-    pd = PdFollower(PATH)
+    pd = PdFollower(PATH, params=REPORT)
     assert pd.compute((0.951, 0.0, 0.0), 0.0).target_index == 1
-    pd = PdFollower(PATH)
+    pd = PdFollower(PATH, params=REPORT)
     assert pd.compute((0.949, 0.0, 0.0), 0.0).target_index == 0
-    pd = PdFollower(np.array([[1.0, 0.0], [1.0, 1.0]]))
+    pd = PdFollower(np.array([[1.0, 0.0], [1.0, 1.0]]), params=REPORT)
     pd.compute((0.8, 0.0, 0.0), 0.0)
     cmd = pd.compute((0.96, 0.0, 0.0), 0.1)  # switch: theta_e jumps to about +1.33 rad
     assert cmd.target_index == 1 and pd.theta_rate == 0.0
@@ -83,24 +85,26 @@ def test_switches_waypoint_within_five_centimetres_and_resets_the_rate():
 
 
 def test_last_waypoint_finishes_then_turns_to_the_final_yaw():
-    pd = PdFollower(PATH, final_yaw=1.0)
+    pd = PdFollower(PATH, final_yaw=1.0, params=REPORT)
     assert pd.compute((1.0, 0.0, 0.0), 0.0).target_index == 1
     cmd = pd.compute((1.94, 0.0, 0.0), 0.05)
     assert cmd.target_index == 1 and cmd.state == 'follow'
     cmd = pd.compute((1.99, 0.0, 0.0), 0.1)
-    assert cmd.state == 'turn' and cmd.v == pytest.approx(0.0) and cmd.omega == pytest.approx(1.0)
+    assert cmd.state == 'turn' and cmd.v == pytest.approx(0.0) and cmd.omega == pytest.approx(REPORT.max_turn_rate)
     cmd = pd.compute((1.99, 0.0, 0.9), 0.2)
-    assert cmd.omega == pytest.approx(0.15), 'the minimum turn rate closes a small error'
+    assert cmd.omega == pytest.approx(REPORT.turn_gain * 0.1), 'turn_gain rad/s per rad of yaw error'
+    cmd = pd.compute((1.99, 0.0, 0.96), 0.25)
+    assert cmd.omega == pytest.approx(REPORT.min_turn_rate), 'the minimum turn rate closes a small error'
     cmd = pd.compute((1.99, 0.0, 0.99), 0.3)
     assert cmd.state == 'done' and cmd.v == 0.0 and cmd.omega == 0.0 and pd.done
-    assert PdFollower(PATH).compute((1.99, 0.0, 2.0), 0.0).state == 'follow', 'waypoint 0 comes first'
-    no_yaw = PdFollower(PATH)
+    assert PdFollower(PATH, params=REPORT).compute((1.99, 0.0, 2.0), 0.0).state == 'follow', 'waypoint 0 comes first'
+    no_yaw = PdFollower(PATH, params=REPORT)
     no_yaw.compute((1.0, 0.0, 0.0), 0.0)
     assert no_yaw.compute((1.99, 0.0, 0.0), 0.1).state == 'done'
 
 
 def test_wheel_speed_limit_keeps_the_curvature():
-    pd = PdFollower(np.array([[0.0, 1.0]]), params=FollowerParams(kp=2.0))
+    pd = PdFollower(np.array([[0.0, 1.0]]), params=FollowerParams(speed_profile=False, kp=2.0))
     cmd = pd.compute((0.0, 0.0, -math.pi / 2 + 0.01), 0.0)  # turn = 2 * pi/2 / r = 32 rad/s: saturated at 8
     assert max(abs(cmd.wheel_left), abs(cmd.wheel_right)) == pytest.approx(load_robot().max_wheel_speed)
 
@@ -112,15 +116,15 @@ def test_twist_and_wheels_are_inverse():
 
 def test_parameters_are_validated():
     with pytest.raises(ValueError, match='controller'):
-        make_controller(PATH, params=FollowerParams(controller='mpc'))
+        make_controller(PATH, params=FollowerParams(speed_profile=False, controller='mpc'))
     with pytest.raises(ValueError, match='kp'):
-        PdFollower(PATH, params=FollowerParams(kp=-1.0))
+        PdFollower(PATH, params=FollowerParams(speed_profile=False, kp=-1.0))
     with pytest.raises(ValueError, match='path'):
-        PdFollower(np.zeros((0, 2)))
+        PdFollower(np.zeros((0, 2)), params=REPORT)
 
 
 def test_rate_with_odometry_differentiates_only_the_robots_motion():
-    pd = PdFollower(PATH, params=FollowerParams(derivative_filter_s=0.0))
+    pd = PdFollower(PATH, params=FollowerParams(speed_profile=False, derivative_filter_s=0.0))
     pd.compute((0.0, 0.0, 0.0), 0.0, odom_pose=(5.0, 5.0, 1.0))
     # the robot turned by 0.02 rad (odometry), and the localisation also jumped by 3 cm sideways and 0.01 rad
     cmd = pd.compute((0.0, 0.03, -0.03), 0.1, odom_pose=(5.0, 5.0, 0.98))
@@ -134,8 +138,8 @@ def test_rate_with_odometry_differentiates_only_the_robots_motion():
 def test_a_localisation_jump_does_not_kick_the_rate_with_odometry():
     jump = [(0.0, 0.0, 0.0), (0.015, 0.03, 0.0)]  # 3 cm sideways in 50 ms while driving straight at 0.3 m/s
     odom = [(0.0, 0.0, 0.0), (0.015, 0.0, 0.0)]
-    with_odom = PdFollower(PATH)
-    raw = PdFollower(PATH)
+    with_odom = PdFollower(PATH, params=REPORT)
+    raw = PdFollower(PATH, params=REPORT)
     for t, pose, o in zip((0.0, 0.05), jump, odom):
         with_odom.compute(pose, t, odom_pose=o)
         raw.compute(pose, t)
@@ -145,10 +149,10 @@ def test_a_localisation_jump_does_not_kick_the_rate_with_odometry():
 
 def test_a_new_path_skips_the_waypoints_just_behind_the_robot():
     path = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])  # a replan: waypoint 0 is where the robot stood
-    cmd = PdFollower(path).compute((0.09, 0.03, 0.0), 0.0)
+    cmd = PdFollower(path, params=REPORT).compute((0.09, 0.03, 0.0), 0.0)
     assert cmd.target_index == 1 and cmd.v == pytest.approx(0.3, abs=0.01), 'on to waypoint 1, not back'
-    assert PdFollower(path).compute((-0.09, 0.0, 0.0), 0.0).target_index == 0, 'not passed yet'
-    assert PdFollower(path).compute((0.5, 0.0, 0.0), 0.0).target_index == 0, 'farther than slow_radius_m'
-    pd = PdFollower(path)
+    assert PdFollower(path, params=REPORT).compute((-0.09, 0.0, 0.0), 0.0).target_index == 0, 'not passed yet'
+    assert PdFollower(path, params=REPORT).compute((0.5, 0.0, 0.0), 0.0).target_index == 0, 'farther than slow_radius_m'
+    pd = PdFollower(path, params=REPORT)
     pd.compute((-0.3, 0.0, 0.0), 0.0)
     assert pd.compute((0.09, 0.0, 0.0), 0.1).target_index == 0, 'only at the first sample: later the report rule'

@@ -128,14 +128,15 @@ def test_a_controller_hands_over_only_while_it_drives(name):
 
 def test_pd_blend_replaces_only_the_stop_branch_and_slows_near_the_waypoint():
     path = np.array([(0.0, 0.0), (0.5, 0.0), (1.0, 0.0)])
-    pd = make_controller(path, handover=Handover(0.3, 0.0, 0.0))
+    report = FollowerParams(speed_profile=False)    # equation (3)'s own speeds
+    pd = make_controller(path, params=report, handover=Handover(0.3, 0.0, 0.0))
     pd.compute((0.02, 0.0, 0.0), 0.05)
     assert pd.continued and pd.blending and pd.waypoint == 1
     # |d(theta_e)/dt| > stop_rate_rad_s: equation (3) says V_c = 0, the blend keeps the handed-over speed ...
     assert pd.speed(0.0, 1.0, 0.45) == pytest.approx(0.3)
     # ... but no more than v_slow where equation (3) slows, closer than slow_radius_m to the waypoint
     assert pd.speed(0.0, 1.0, 0.15) == pytest.approx(FollowerParams().v_slow)
-    fresh = make_controller(path)
+    fresh = make_controller(path, params=report)
     assert fresh.speed(0.0, 1.0, 0.45) == 0.0, 'the report law without a blend'
     pd.compute((0.5, 0.0, 0.0), 0.1)  # the first target reached: the report's law again
     assert not pd.blending and pd.speed(0.0, 1.0, 0.45) == 0.0

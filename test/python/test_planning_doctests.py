@@ -8,7 +8,7 @@ import pytest
 MODULES = ['alandr.planning.costmap', 'alandr.planning.astar', 'alandr.planning.polyline', 'alandr.planning.docking',
            'alandr.control.path_controller', 'alandr.control.pd_follower', 'alandr.control.pursuit_follower',
            'alandr.control.safety', 'alandr.control.progress', 'alandr.control.tracking_log',
-           'alandr.control.driven_path']
+           'alandr.control.driven_path', 'alandr.control.speed_profile']
 
 
 @pytest.mark.parametrize('name', MODULES)

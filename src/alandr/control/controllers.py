@@ -8,9 +8,11 @@ from alandr.control.pursuit_follower import PursuitFollower
 CONTROLLERS = {'pd': PdFollower, 'pursuit': PursuitFollower}
 
 
-def make_controller(path, final_yaw=None, params=None, robot=None, handover=None):
+def make_controller(path, final_yaw=None, params=None, robot=None, handover=None, clearance=None):
     """The controller named by params.controller for this path; `handover` (the previous path's
-    PathController.handover(), or None) lets it continue that motion (path_controller's plan switches)."""
+    PathController.handover(), or None) lets it continue that motion (path_controller's plan switches); `clearance`
+    (per waypoint, m beyond the robot's radius) limits the speed profile."""
     params = params if params is not None else FollowerParams()
     params.validate()
-    return CONTROLLERS[params.controller](path, final_yaw=final_yaw, params=params, robot=robot, handover=handover)
+    controller = CONTROLLERS[params.controller]
+    return controller(path, final_yaw=final_yaw, params=params, robot=robot, handover=handover, clearance=clearance)

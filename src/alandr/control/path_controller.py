@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from alandr.control.speed_profile import SpeedProfile
 from alandr.planning import polyline
 from alandr.robot import load_robot
 
@@ -55,13 +56,20 @@ class FollowerParams:
     corner_tolerance_m: float = 0.02  # a corner counts as reached this close to it
     goal_tolerance_m: float = 0.03  # 'pursuit' goal tolerance
     # Both: turns in place and the final yaw.
-    turn_gain: float = 1.5  # rad/s per rad of heading error
-    max_turn_rate: float = 1.0  # rad/s
+    turn_gain: float = 3.0  # rad/s per rad of heading error
+    max_turn_rate: float = 2.0  # rad/s
     min_turn_rate: float = 0.15  # rad/s, so a small final error still closes
     yaw_tolerance_rad: float = 0.03  # final yaw tolerance
     # Both: plan switches (see the module docstring).
     sharp_turn_rad: float = 0.5  # a new plan leaving more than this off the heading is turned to in place
     continue_distance_m: float = 0.3  # a new plan this close to the robot may continue its motion
+    # Both: the speed profile along the path (alandr.control.speed_profile); False = each law's own speed rule
+    # (PD: equation (3) as the report has it).
+    speed_profile: bool = True
+    profile_accel_mps2: float = 0.4  # m/s^2, braking before the end, turns in place and bends
+    profile_v_floor: float = 0.05  # m/s, the profile's lowest speed (the robot still arrives)
+    clearance_v_min: float = 0.15  # m/s where the clearance beyond the robot's radius is zero (or less)
+    clearance_fast_m: float = 0.25  # m of clearance beyond the robot's radius from which the top speed is allowed
     # Safety and progress (used by follower_node).
     stop_distance_m: float = 0.15  # stop when an obstacle is closer than this ahead of the footprint
     min_clearance_m: float = 0.03  # ... unless the robot stops before it anyway, this far from it
@@ -78,7 +86,7 @@ class FollowerParams:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise ValueError(f'follower parameter {f.name} must be a finite number >= 0, got {value!r}')
         for name in ('waypoint_tolerance_m', 'goal_tolerance_m', 'corner_tolerance_m', 'lookahead_m', 'v_max',
-                     'continue_distance_m',
+                     'continue_distance_m', 'profile_accel_mps2', 'profile_v_floor', 'clearance_fast_m',
                      'max_turn_rate', 'yaw_tolerance_rad', 'progress_timeout_s'):
             if getattr(self, name) <= 0:
                 raise ValueError(f'follower parameter {name} must be > 0, got {getattr(self, name)!r}')
@@ -142,22 +150,38 @@ def corner_indices(path, angle):
 class PathController:
     """Base of the path followers; see the module docstring."""
 
-    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None):
+    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None, clearance=None):
+        """clearance: per waypoint, m to the nearest obstacle beyond the robot's radius (the planner's costmap; inf
+        where there is none), for the speed profile; None or empty = no clearance limit."""
         self.params = params if params is not None else FollowerParams()
         self.params.validate()
         self.robot = robot if robot is not None else load_robot()
         self.path = polyline.as_path(path)
         if final_yaw is not None and not math.isfinite(final_yaw):
             raise ValueError(f'final yaw must be finite, got {final_yaw!r}')
+        self.clearance = None
+        if clearance is not None and len(clearance) > 0:
+            self.clearance = np.asarray(clearance, dtype=np.float64)
+            if self.clearance.shape != (len(self.path),) or np.isnan(self.clearance).any():
+                raise ValueError(f'clearance must be one number per waypoint ({len(self.path)}), got '
+                                 f'{len(self.clearance)} values')
         self.final_yaw = final_yaw
         self.state = 'follow'
-        self.cumulative = polyline.cumulative_length(self.path)
-        self.corners = corner_indices(self.path, self.params.corner_angle_rad)
-        self._segment = 0  # monotone projection window start
+        self._set_path(self.path)
         self._handover = handover  # decided at the first sample
         self.continued = False  # this path continued the previous one's motion
         self.blend_v = 0.0  # m/s kept from the previous path while blending
         self._last_cmd = None
+
+    def _set_path(self, path):
+        self.path = path
+        self.cumulative = polyline.cumulative_length(self.path)
+        self.corners = corner_indices(self.path, self.params.corner_angle_rad)
+        self._segment = 0  # monotone projection window start
+        p = self.params
+        self.profile = SpeedProfile(self.path, self.clearance, self._top_speed(), p.profile_accel_mps2,
+                                    self._stop_angle(), p.clearance_v_min, p.clearance_fast_m,
+                                    p.profile_v_floor) if p.speed_profile else None
 
     @property
     def done(self):
@@ -206,10 +230,10 @@ class PathController:
     def _cut(self, arc):
         """Start the path at arc length `arc` (its point there, then the vertices beyond it)."""
         keep = self.cumulative > arc + 1e-6
-        self.path = np.vstack([self._point_at(arc), self.path[keep]])
-        self.cumulative = polyline.cumulative_length(self.path)
-        self.corners = corner_indices(self.path, self.params.corner_angle_rad)
-        self._segment = 0
+        if self.clearance is not None:
+            first = int(np.argmax(keep)) - 1 if keep.any() else len(self.path) - 1
+            self.clearance = np.concatenate([[self.clearance[max(first, 0)]], self.clearance[keep]])
+        self._set_path(np.vstack([self._point_at(arc), self.path[keep]]))
 
     def compute(self, pose, time, odom_pose=None):
         """Command for the robot pose (x, y, yaw) at `time` (s). `odom_pose`, the same instant's pose in the odom
@@ -255,6 +279,14 @@ class PathController:
 
     def _continue(self, x, y, yaw, time):
         """Called once, at the first sample, when this path continues the previous one's motion (after the cut)."""
+
+    def _top_speed(self):
+        """The law's top forward speed (m/s), the speed profile's ceiling."""
+        raise NotImplementedError
+
+    def _stop_angle(self):
+        """A vertex turning more than this (rad) is one the law turns in place at: the profile stops there."""
+        raise NotImplementedError
 
     def _turn_rate(self, err):
         p = self.params

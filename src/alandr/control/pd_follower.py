@@ -35,6 +35,9 @@ Implementation choices the report leaves open, for dtheta_e/dt:
 """
 import math
 
+import numpy as np
+
+from alandr.control import speed_profile
 from alandr.control.path_controller import PathController
 from alandr.planning import polyline
 
@@ -64,9 +67,10 @@ class PdFollower(PathController):
     (3.0769, 3.0769, 0.3, 1)
     """
 
-    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None):
-        super().__init__(path, final_yaw, params, robot, handover)
+    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None, clearance=None):
+        super().__init__(path, final_yaw, params, robot, handover, clearance)
         self.waypoint = 0
+        self.arc = 0.0  # the robot's projection onto the path (m along it), for the speed profile
         self.blending = False  # V_c >= blend_v until the first target of a continued path
         self._last_theta = None
         self._last_time = None
@@ -76,6 +80,24 @@ class PdFollower(PathController):
 
     def _target_index(self):
         return self.waypoint
+
+    def _top_speed(self):
+        return self.params.v_fast
+
+    def _stop_angle(self):
+        return self.params.stop_angle_rad
+
+    def _set_path(self, path):
+        super()._set_path(path)
+        # With the speed profile, a waypoint where the path bends less than corner_angle_rad is passed within
+        # slow_radius_m: closer, a centimetre beside the line makes theta_e swing faster than stop_rate_rad_s at
+        # speed, and equation (3) would stop the robot at every waypoint.
+        p = self.params
+        self.switch_radius = np.full(len(self.path), p.waypoint_tolerance_m)
+        if self.profile is not None:
+            gentle = speed_profile.turn_angles(self.path) < p.corner_angle_rad
+            gentle[-1] = False
+            self.switch_radius[gentle] = max(p.slow_radius_m, p.waypoint_tolerance_m)
 
     def _continue(self, x, y, yaw, time):
         last = len(self.path) - 1
@@ -92,7 +114,7 @@ class PdFollower(PathController):
                 self.waypoint += 1
                 switched = True
         d = math.hypot(self.path[self.waypoint, 0] - x, self.path[self.waypoint, 1] - y)
-        while d < p.waypoint_tolerance_m and self.waypoint < last:
+        while self.waypoint < last and d < self.switch_radius[self.waypoint]:
             self.waypoint += 1
             switched = True
             d = math.hypot(self.path[self.waypoint, 0] - x, self.path[self.waypoint, 1] - y)
@@ -102,6 +124,8 @@ class PdFollower(PathController):
         theta_e = polyline.wrap_angle(math.atan2(ty - y, tx - x) - yaw)
         if switched or abs(theta_e) > p.sharp_turn_rad:
             self.blending = False
+        if self.profile is not None:
+            self.arc = self._project(x, y)[3]
         self._update_rate(theta_e, time, switched, (x, y, yaw), odom_pose)
         return self.wheel_speeds(theta_e, self.theta_rate, d), False
 
@@ -135,9 +159,15 @@ class PdFollower(PathController):
 
     def speed(self, theta_e, theta_rate, d):
         """V_c of equation (3); while blending into a continued path at least the handed-over speed (at most v_slow
-        closer than slow_radius_m to the waypoint, and not at the goal)."""
+        closer than slow_radius_m to the waypoint, and not at the goal). With the speed profile, the profile's
+        speed at the robot's arc length replaces equation (3)'s 0.1 / 0.3 (its V_c = 0 branch stays)."""
         p = self.params
-        if abs(theta_e) > p.stop_angle_rad or abs(theta_rate) > p.stop_rate_rad_s:
+        stop = abs(theta_e) > p.stop_angle_rad or abs(theta_rate) > p.stop_rate_rad_s
+        if self.profile is not None:
+            top = self.profile.speed_at(self.arc)
+            vc = 0.0 if stop else top
+            return max(vc, min(self.blend_v, top)) if self.blending else vc
+        if stop:
             vc = 0.0
         elif d < p.slow_radius_m:
             vc = p.v_slow

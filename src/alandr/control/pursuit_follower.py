@@ -10,7 +10,9 @@ gradual turns rather than turning in place" (section 5.0.3). This law keeps the 
    ``corner_tolerance_m`` of it, or once the projection is past it.
 3. alpha = bearing of the look-ahead point from the robot's heading. If |alpha| > ``turn_in_place_rad`` the robot
    stops and turns in place until |alpha| < ``resume_rad``.
-4. Otherwise v = clip(slow_gain * distance to the next corner or the end, v_min, v_max), and the pure pursuit
+4. Otherwise v = the speed profile's at s (at least v_min; alandr.control.speed_profile: braking before the end
+   and the vertices turned in place at, slower through bends and tight passages), or without the profile
+   (``speed_profile`` false) clip(slow_gain * distance to the next corner or the end, v_min, v_max); the pure pursuit
    curvature kappa = 2 sin(alpha) / L_d (Coulter 1992, L_d = distance to the look-ahead point) gives
    omega = v kappa, limited to max_turn_rate by lowering v.
 5. Finished within ``goal_tolerance_m`` of the last point.
@@ -34,15 +36,15 @@ class PursuitFollower(PathController):
     >>> import numpy as np
     >>> pp = PursuitFollower(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))
     >>> cmd = pp.compute((0.0, 0.0, math.pi / 2), 0.0)         # facing away from the path: turn in place, right
-    >>> round(cmd.v, 3), round(cmd.omega, 3)
-    (0.0, -1.0)
+    >>> round(cmd.v, 3), round(cmd.omega, 3)                   # at max_turn_rate
+    (0.0, -2.0)
     >>> cmd = pp.compute((0.0, 0.0, 0.0), 0.1)                 # lined up: drive; 1 m to the corner, v = v_max
     >>> round(cmd.v, 3), round(cmd.omega, 3)
     (0.3, 0.0)
     """
 
-    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None):
-        super().__init__(path, final_yaw, params, robot, handover)
+    def __init__(self, path, final_yaw=None, params=None, robot=None, handover=None, clearance=None):
+        super().__init__(path, final_yaw, params, robot, handover, clearance)
         self.corner = 0  # index into self.corners of the next corner to reach
         self.turning = False
         self.alpha = 0.0
@@ -50,6 +52,12 @@ class PursuitFollower(PathController):
 
     def _continue(self, x, y, yaw, time):
         self.blending = True
+
+    def _top_speed(self):
+        return self.params.v_max
+
+    def _stop_angle(self):
+        return self.params.turn_in_place_rad
 
     def _follow(self, x, y, yaw, time, odom_pose=None):
         p = self.params
@@ -84,9 +92,12 @@ class PursuitFollower(PathController):
         if self.turning:
             return twist_to_wheels(0.0, self._turn_rate(alpha), self.robot.wheel_radius,
                                    self.robot.wheel_track), False
-        to_stop = max(0.0, corner_arc - s) if len(self.path) > 1 else distance
-        to_stop = max(to_stop, distance if self.corner == len(self.corners) - 1 else 0.0)
-        v = min(p.v_max, max(p.v_min, p.slow_gain * to_stop))
+        if self.profile is not None and len(self.path) > 1:
+            v = max(p.v_min, self.profile.speed_at(s))
+        else:
+            to_stop = max(0.0, corner_arc - s) if len(self.path) > 1 else distance
+            to_stop = max(to_stop, distance if self.corner == len(self.corners) - 1 else 0.0)
+            v = min(p.v_max, max(p.v_min, p.slow_gain * to_stop))
         kappa = 2.0 * math.sin(alpha) / max(distance, 1e-3)
         if abs(v * kappa) > p.max_turn_rate:
             v = p.max_turn_rate / abs(kappa)

@@ -154,7 +154,8 @@ class FollowerNode:
         points = np.array([nav_common.compose(t, p.pose.position.x, p.pose.position.y, 0.0)[:2] for p in poses])
         final_yaw = goal.final_yaw + t[2] if goal.has_final_yaw else None
         try:
-            controller = make_controller(points, final_yaw, self.params, self.robot, handover=handover)
+            controller = make_controller(points, final_yaw, self.params, self.robot, handover=handover,
+                                         clearance=goal.clearance)
         except ValueError as err:
             return self.finish(log, False, f'bad goal: {err}')
         log = TrackingLog(points)
