@@ -11,7 +11,7 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import OccupancyGrid
 
 from alandr.nodes import nav_common
-from alandr.nodes.planner_node import costmap_from_message
+from alandr.nodes.planner_node import costmap_from_message, path_clearance
 from alandr.planning.costmap import CostmapParams
 
 
@@ -34,6 +34,15 @@ def test_costmap_from_an_occupancy_grid_message():
     assert (cm.width, cm.height, cm.resolution, cm.origin) == (20, 10, 0.1, (-1.0, 2.0))
     assert cm.occupied[5, 12] and cm.unknown[0, 0]
     assert cm.is_lethal_world(-1.0 + 1.05, 2.5) and not cm.is_lethal_world(-1.0 + 0.55, 2.5)
+
+
+def test_the_clearance_sent_with_a_path_is_the_distance_to_the_nearest_obstacle_beyond_the_robot_radius():
+    cm = costmap_from_message(grid_message(), CostmapParams(robot_radius_m=0.2))    # the wall's cells: x = 0.2 m
+    clearance = path_clearance(cm, [(-0.95, 2.5), (-0.35, 2.5), (0.05, 2.5)])       # cells 0, 6, 10
+    assert clearance == pytest.approx([1.2 - 0.2, 0.6 - 0.2, 0.2 - 0.2])
+    free = grid_message()
+    free.data = [0] * len(free.data)
+    assert path_clearance(costmap_from_message(free, CostmapParams()), [(0.0, 2.5)]) == [math.inf], 'no obstacle'
 
 
 def test_rotated_or_inconsistent_maps_are_refused():

@@ -19,7 +19,7 @@ from nav_msgs.srv import GetPlan, GetPlanResponse
 from alandr.msg import FollowPathAction, FollowPathGoal, NavigateAction, NavigateFeedback, NavigateResult
 from alandr.nodes import nav_common
 from alandr.nodes.action_client import GoalClient
-from alandr.planning import astar, docking
+from alandr.planning import astar, docking, polyline
 from alandr.planning.costmap import Costmap, CostmapParams
 from alandr.robot import load_robot
 
@@ -30,6 +30,7 @@ class PlannerNodeParams:
     robot_frame: str = 'base_link'
     follow: bool = True  # send move_base_simple/goal plans to follow_path
     replan: bool = True  # replan when newly occupied cells block the executing path
+    replan_brake_m: float = 1.0  # ... and while it replans, brake to a stop before a blockage this close ahead
     publish_costmap: bool = True
     tf_timeout_s: float = 1.0
 
@@ -46,6 +47,11 @@ def costmap_from_message(msg, params, keep_out=()):
         raise ValueError(f'map has {len(msg.data)} cells, expected {info.width} x {info.height}')
     grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
     return Costmap(grid, info.resolution, (info.origin.position.x, info.origin.position.y), params, keep_out)
+
+
+def path_clearance(costmap, points):
+    """Per waypoint, m from it to the nearest obstacle beyond the robot's radius (FollowPath's clearance)."""
+    return [costmap.clearance_world(x, y) - costmap.robot_radius for x, y in points]
 
 
 def plan_keeping_out(plan_fn, costmap):
@@ -177,6 +183,7 @@ class PlannerNode:
             return
         rospy.loginfo('planner_node: the map now blocks the plan at waypoint %d (%.2f, %.2f): replanning', blocked,
                       path[blocked, 0], path[blocked, 1])
+        self.brake(costmap, path, (x, y), blocked)
         try:
             result = self.plan_from((x, y), active['goal'], costmap, active['params'], active['docking'],
                                     active['final_yaw'])
@@ -194,6 +201,27 @@ class PlannerNode:
                 return  # a new goal (or the follower's result) came while this replan was planned
         self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'],
                      active['params'])
+
+    def brake(self, costmap, path, robot_xy, blocked):
+        """A replan takes up to a second or two, in which the robot would drive on towards the blockage at full
+        speed: when it lies within ~replan_brake_m ahead, the follower gets the plan cut before it (and brakes to
+        its end along the speed profile), or is stopped when none of it is left (astar.brake_path). Neither goal
+        is the active plan: the callbacks of both (and of the goal they replace) are ignored."""
+        if self.follow_client is None:
+            return
+        cut = astar.brake_path(path, robot_xy, blocked, self.p.replan_brake_m)
+        if cut is None:
+            return
+        with self.lock:
+            self.generation += 1
+        rospy.loginfo('planner_node: braking before the blockage while replanning (%.2f m of the plan left)',
+                      float(polyline.path_length(cut)) if len(cut) else 0.0)
+        if len(cut) == 0:
+            self.follow_client.cancel_all_goals()
+            return
+        msg = nav_common.path_message(cut, self.p.global_frame, rospy.Time.now())
+        self.follow_client.send_goal(FollowPathGoal(path=msg, has_final_yaw=False,
+                                                    clearance=path_clearance(costmap, cut)))
 
     # Planning ----------------------------------------------------------------------------------------------------
     def plan_from(self, start, goal, costmap, params, use_docking, final_yaw):
@@ -287,7 +315,8 @@ class PlannerNode:
             rospy.logwarn('planner_node: no follow_path action server; the plan is only published')
             return False
         action_goal = FollowPathGoal(path=msg, has_final_yaw=final_yaw is not None,
-                                     final_yaw=final_yaw if final_yaw is not None else 0.0)
+                                     final_yaw=final_yaw if final_yaw is not None else 0.0,
+                                     clearance=path_clearance(costmap, points))
         with self.lock:
             self.generation += 1
             generation = self.generation
