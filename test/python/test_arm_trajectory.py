@@ -48,7 +48,7 @@ def test_random_moves_respect_limits_and_end_at_goal(profile):
 
 
 def test_trapezoid_is_time_optimal_for_the_limiting_joint():
-    limits = JointLimits()
+    limits = JointLimits(velocity=(1.0,) * 3 + (2.0,) * 3, acceleration=(2.0,) * 3 + (4.0,) * 3)
     # joint 1 moves 2 rad at <= 1 rad/s, <= 2 rad/s^2: 0.5 s ramps, 1.5 s cruise -> 2.5 s
     traj = plan_joint_trajectory(np.zeros(6), [2.0, 0.5, 0, 0, 0, 0], limits, dt_s=0.01)
     assert traj.duration_s == pytest.approx(2.5)

@@ -53,8 +53,9 @@ def test_a_step_command_is_rate_limited():
     p = servos.params
     servos.command([0.0], [[1.0, 0, 0, 0, 0, 0]], start_time=0.0)
     T, Q, V = run(servos, 0.0, 3.0)
-    assert np.max(V[:, 0]) == pytest.approx(1.0 * p.velocity_headroom, abs=1e-9)   # joint 1: 1 rad/s
-    assert V[0, 0] == pytest.approx(2.0 * p.acceleration_headroom * DT, abs=1e-9)  # 2 rad/s^2
+    v_max, a_max = p.limits.velocity[0], p.limits.acceleration[0]                 # joint 1
+    assert np.max(V[:, 0]) == pytest.approx(v_max * p.velocity_headroom, abs=1e-9)
+    assert V[0, 0] == pytest.approx(a_max * p.acceleration_headroom * DT, abs=1e-9)
     assert Q[-1, 0] == pytest.approx(1.0, abs=1e-4)
     assert np.max(Q[:, 0]) < 1.0 + 0.01                              # brakes in time: < 10 mrad overshoot
 

@@ -80,7 +80,8 @@ def plan_joint_trajectory(q_start, q_goal, limits, dt_s=0.05, profile='trapezoid
     if either configuration is outside the joint limits or an argument is invalid.
 
     >>> from alandr.arm.ur3 import JointLimits
-    >>> traj = plan_joint_trajectory([0, 0, 0, 0, 0, 0], [1.0, 0, 0, 0, 0, 0], JointLimits(), dt_s=0.1)
+    >>> limits = JointLimits(velocity=(1.0,) * 6, acceleration=(2.0,) * 6)
+    >>> traj = plan_joint_trajectory([0, 0, 0, 0, 0, 0], [1.0, 0, 0, 0, 0, 0], limits, dt_s=0.1)
     >>> round(traj.duration_s, 3), traj.positions[-1].tolist(), bool(np.all(np.abs(traj.velocities) <= 1.0))
     (1.5, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0], True)
     """

@@ -50,13 +50,13 @@ class JointLimits:
     Joints 1, 4, 5, 6 get one turn (+-pi): every angle is reachable, cables never wind up, and angles wrap.
     Joint 2 (shoulder lift) stops 0.6 rad below the horizontal on either side, joint 3 (elbow) at +-2.8 rad
     (160 deg) so the forearm does not fold onto the upper arm. Velocities are half the UR3's rated
-    180 deg/s (shoulder, elbow) and 360 deg/s (wrists); accelerations are gentle for a suction grasp.
+    180 deg/s (base, shoulder, elbow) and 360 deg/s (wrists); accelerations are gentle for a suction grasp.
     """
 
     lower: Tuple[float, ...] = (-math.pi, -(math.pi / 2 + 0.6), -2.8, -math.pi, -math.pi, -math.pi)
     upper: Tuple[float, ...] = (math.pi, math.pi / 2 + 0.6, 2.8, math.pi, math.pi, math.pi)
-    velocity: Tuple[float, ...] = (1.0, 1.0, 1.0, 2.0, 2.0, 2.0)
-    acceleration: Tuple[float, ...] = (2.0, 2.0, 2.0, 4.0, 4.0, 4.0)
+    velocity: Tuple[float, ...] = (math.pi / 2,) * 3 + (math.pi,) * 3
+    acceleration: Tuple[float, ...] = (3.0, 3.0, 3.0, 6.0, 6.0, 6.0)
 
     def __post_init__(self):
         for name in ('lower', 'upper', 'velocity', 'acceleration'):
