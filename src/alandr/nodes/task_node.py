@@ -67,6 +67,8 @@ class TaskNodeParams:
     tf_stale_timeout_s: float = 10.0   # sim s without an update of a tf link map <- base_link = lost (<= 0: only a
     # publisher whose /tf connection dropped counts)
     coverage_margin_m: float = 0.5     # map coverage is measured over the block region grown by this
+    mapping_views: int = 3             # Initialise's mapping pass looks from this many headings 360 deg / n apart
+    # (the start's included): 3 see all around with the 160 deg lidar
     footprint_margin_m: float = 0.03   # clearance of approach poses from mapped obstacles
     yaw_tolerance_rad: float = 0.1     # Reorient does nothing when the base is already this close
     search_step_m: float = 0.15        # LOOK grid spacing when the camera sees no blob at the expected point

@@ -261,11 +261,14 @@ class RosPorts:
                             frame, _region(self.world.block_region), self.p.coverage_margin_m)
 
     def mapping_pass(self, timeout_s):
-        """A turn on the spot: the lidar sees all around the start (the planner plans through unknown cells and
-        replans when the map reveals obstacles, so this only gives the first plan a better map)."""
+        """Turns on the spot to ~mapping_views headings 360 deg / n apart, the start's included, so the lidar sees
+        all around the start (the planner plans through unknown cells and replans when the map reveals obstacles,
+        so this only gives the first plan a better map). The pass does not turn back: the next drive turns to its
+        path anyway."""
         x, y, yaw = self.robot_pose_world()
-        for k in (1, 2, 3, 0):
-            r = self.turn_to(yaw + k * math.pi / 2, timeout_s / 4)
+        views = max(1, int(self.p.mapping_views))
+        for k in range(1, views):
+            r = self.turn_to(yaw + 2.0 * math.pi * k / views, timeout_s / max(1, views - 1))
             if not r.ok:
                 return r
         return Result(True)
