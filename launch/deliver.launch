@@ -19,7 +19,7 @@
   <arg name="start_y" default="-2.0"/>
   <arg name="start_yaw" default="0.5"/>
   <arg name="auto_start" default="true"/>
-  <arg name="controller" default="pd"/>
+  <arg name="controller" default="pursuit"/>
   <arg name="bag" default=""/>
   <arg name="result_file" default=""/>
   <arg name="log_dir" default=""/>
