@@ -30,7 +30,8 @@ class PlannerNodeParams:
     robot_frame: str = 'base_link'
     follow: bool = True  # send move_base_simple/goal plans to follow_path
     replan: bool = True  # replan when newly occupied cells block the executing path
-    replan_brake_m: float = 1.0  # ... and while it replans, brake to a stop before a blockage this close ahead
+    replan_brake_m: float = 1.0  # ... and while it replans, the robot stops when the blockage is this close ahead:
+    replan_stop_m: float = 0.15  # within this far along the plan (or before the blockage)
     publish_costmap: bool = True
     tf_timeout_s: float = 1.0
 
@@ -203,18 +204,19 @@ class PlannerNode:
                      active['params'])
 
     def brake(self, costmap, path, robot_xy, blocked):
-        """A replan takes up to a second or two, in which the robot would drive on towards the blockage at full
-        speed: when it lies within ~replan_brake_m ahead, the follower gets the plan cut before it (and brakes to
-        its end along the speed profile), or is stopped when none of it is left (astar.brake_path). Neither goal
+        """A replan takes a second or more, in which the robot would drive on towards the blockage at full speed
+        and then, the new plan starting where it stood at the check, often turn back: when the blockage lies within
+        ~replan_brake_m ahead, the follower gets the plan cut ~replan_stop_m on (or before the blockage) and brakes
+        to its end along the speed profile, or is stopped when none of it is left (astar.brake_path). Neither goal
         is the active plan: the callbacks of both (and of the goal they replace) are ignored."""
         if self.follow_client is None:
             return
-        cut = astar.brake_path(path, robot_xy, blocked, self.p.replan_brake_m)
+        cut = astar.brake_path(path, robot_xy, blocked, self.p.replan_brake_m, self.p.replan_stop_m)
         if cut is None:
             return
         with self.lock:
             self.generation += 1
-        rospy.loginfo('planner_node: braking before the blockage while replanning (%.2f m of the plan left)',
+        rospy.loginfo('planner_node: stopping while replanning (%.2f m of the plan left)',
                       float(polyline.path_length(cut)) if len(cut) else 0.0)
         if len(cut) == 0:
             self.follow_client.cancel_all_goals()

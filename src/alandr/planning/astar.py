@@ -389,24 +389,31 @@ def path_blocked(costmap, path, first_index=0, old_costmap=None):
     return None
 
 
-def brake_path(path, robot_xy, blocked_index, brake_m, min_ahead_m=0.05):
+def brake_path(path, robot_xy, blocked_index, brake_m, stop_m, min_ahead_m=0.05):
     """While a path that the map now blocks at waypoint `blocked_index` (path_blocked) is replanned, what the robot
     should drive: None when the blockage is more than `brake_m` along the path ahead of the robot (drive on);
-    otherwise the path cut to end at that waypoint (the last one whose stretch is clear), from the robot's
-    projection on, so that the follower brakes to a stop before it; an empty array when less than `min_ahead_m`
-    of it is left ahead of the robot (stop now).
+    otherwise the path from the robot's projection on to `stop_m` further, or to that waypoint (the last one whose
+    stretch is clear) if it comes first, so that the follower brakes to a stop near where the replan starts; an
+    empty array when less than `min_ahead_m` of it is left ahead of the robot (stop now).
 
     >>> path = np.array([(0.0, 0.0), (0.25, 0.0), (0.5, 0.0), (0.75, 0.0), (1.0, 0.0)])
-    >>> brake_path(path, (0.1, 0.02), 3, 1.0).tolist()           # blocked 0.65 m ahead: stop at waypoint 3
-    [[0.1, 0.0], [0.25, 0.0], [0.5, 0.0], [0.75, 0.0]]
-    >>> brake_path(path, (0.1, 0.0), 3, 0.5) is None, len(brake_path(path, (0.72, 0.0), 3, 1.0))
+    >>> brake_path(path, (0.1, 0.02), 3, 1.0, 0.2).round(6).tolist()   # blocked 0.65 m ahead: stop 0.2 m on
+    [[0.1, 0.0], [0.25, 0.0], [0.3, 0.0]]
+    >>> brake_path(path, (0.6, 0.0), 3, 1.0, 0.2).tolist()        # ... or at the waypoint before the blockage
+    [[0.6, 0.0], [0.75, 0.0]]
+    >>> brake_path(path, (0.1, 0.0), 3, 0.5, 0.2) is None, len(brake_path(path, (0.72, 0.0), 3, 1.0, 0.2))
     (True, 0)
     """
     path = polyline.as_path(path)
     _, nearest, segment, arc, _ = polyline.project(path, robot_xy)
-    ahead = polyline.cumulative_length(path)[blocked_index] - arc
+    cumulative = polyline.cumulative_length(path)
+    ahead = cumulative[blocked_index] - arc
     if ahead > brake_m:
         return None
-    if ahead < min_ahead_m:
+    end = arc + min(ahead, stop_m)
+    if end - arc < min_ahead_m:
         return np.zeros((0, 2))
-    return np.vstack([nearest, path[segment + 1:blocked_index + 1]])
+    inside = path[segment + 1:][cumulative[segment + 1:] < end - 1e-9]
+    last = int(min(max(0, cumulative.searchsorted(end, side='left') - 1), len(path) - 2))
+    t = (end - cumulative[last]) / max(cumulative[last + 1] - cumulative[last], 1e-12)
+    return np.vstack([nearest, inside, path[last] + t * (path[last + 1] - path[last])])
