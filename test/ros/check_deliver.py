@@ -7,8 +7,9 @@ optionally, how the base moved while it followed a path (alandr.trials.tracking,
 Parameters (private):
   ~world: world file; ~block_x, ~block_y, ~block_yaw: where sim/set_block_pose puts the block (world, on the floor)
   ~sim_time_limit_s (600): sim seconds the delivery may take; ~wall_deadline_s (90): wall s for the stack to come up
-  ~max_still_fraction, ~min_mean_speed_mps (unset: not checked): bounds of still_fraction and mean_speed_mps over
-  the delivery's follow_path goals (paths in map = world: SLAM starts at the known start pose)
+  ~max_still_fraction, ~max_still_not_turning_fraction, ~min_mean_speed_mps (unset: not checked): bounds of
+  still_fraction, still_fraction - turning_fraction (standing without turning in place) and mean_speed_mps over the
+  delivery's follow_path goals (paths in map = world: SLAM starts at the known start pose)
 Ground truth (sim/get_block_pose, /ground_truth) and sim/collisions are read for evaluation only.
 """
 import math
@@ -125,6 +126,9 @@ class DeliverTest(unittest.TestCase):
                       100 * motion['turning_fraction'], motion['mean_speed_mps'])
         if rospy.has_param('~max_still_fraction'):
             self.assertLessEqual(motion['still_fraction'], rospy.get_param('~max_still_fraction'), motion)
+        if rospy.has_param('~max_still_not_turning_fraction'):
+            self.assertLessEqual(motion['still_fraction'] - motion['turning_fraction'],
+                                 rospy.get_param('~max_still_not_turning_fraction'), motion)
         if rospy.has_param('~min_mean_speed_mps'):
             self.assertGreaterEqual(motion['mean_speed_mps'], rospy.get_param('~min_mean_speed_mps'), motion)
 
