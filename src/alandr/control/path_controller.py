@@ -222,10 +222,7 @@ class PathController:
 
     def _point_at(self, arc):
         """The path's point at arc length `arc` (clamped to the path)."""
-        i = int(min(max(0, self.cumulative.searchsorted(arc, side='right') - 1), len(self.path) - 2))
-        seg = self.cumulative[i + 1] - self.cumulative[i]
-        t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (arc - self.cumulative[i]) / seg))
-        return self.path[i] + t * (self.path[i + 1] - self.path[i])
+        return polyline.point_at(self.path, self.cumulative, arc)
 
     def _cut(self, arc):
         """Start the path at arc length `arc` (its point there, then the vertices beyond it)."""

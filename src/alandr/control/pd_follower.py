@@ -37,7 +37,6 @@ import math
 
 import numpy as np
 
-from alandr.control import speed_profile
 from alandr.control.path_controller import PathController
 from alandr.planning import polyline
 
@@ -95,7 +94,7 @@ class PdFollower(PathController):
         p = self.params
         self.switch_radius = np.full(len(self.path), p.waypoint_tolerance_m)
         if self.profile is not None:
-            gentle = speed_profile.turn_angles(self.path) < p.corner_angle_rad
+            gentle = self.profile.turns < p.corner_angle_rad
             gentle[-1] = False
             self.switch_radius[gentle] = max(p.slow_radius_m, p.waypoint_tolerance_m)
 

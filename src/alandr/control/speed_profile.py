@@ -56,7 +56,7 @@ class SpeedProfile:
         n = len(self.path)
         self.cumulative = polyline.cumulative_length(self.path)
         self.v_floor = min(v_floor, v_top)
-        turns = turn_angles(self.path)
+        self.turns = turns = turn_angles(self.path)   # per vertex, rad
         limit = np.where(turns > stop_angle, 0.0, v_top * (1.0 - turns / max(stop_angle, 1e-9)))
         limit[-1] = 0.0
         if clearance is not None and len(clearance) > 0:

@@ -414,6 +414,4 @@ def brake_path(path, robot_xy, blocked_index, brake_m, stop_m, min_ahead_m=0.05)
     if end - arc < min_ahead_m:
         return np.zeros((0, 2))
     inside = path[segment + 1:][cumulative[segment + 1:] < end - 1e-9]
-    last = int(min(max(0, cumulative.searchsorted(end, side='left') - 1), len(path) - 2))
-    t = (end - cumulative[last]) / max(cumulative[last + 1] - cumulative[last], 1e-12)
-    return np.vstack([nearest, inside, path[last] + t * (path[last + 1] - path[last])])
+    return np.vstack([nearest, inside, polyline.point_at(path, cumulative, end)])

@@ -28,6 +28,19 @@ def path_length(points):
     return float(np.hypot(*np.diff(path, axis=0).T).sum()) if len(path) > 1 else 0.0
 
 
+def point_at(path, cumulative, arc):
+    """The point at arc length `arc` (clamped) of an (N >= 2, 2) path whose cumulative_length is `cumulative`.
+
+    >>> p = as_path([(0, 0), (1, 0), (1, 1)])
+    >>> point_at(p, cumulative_length(p), 1.5).tolist(), point_at(p, cumulative_length(p), 9.0).tolist()
+    ([1.0, 0.5], [1.0, 1.0])
+    """
+    i = int(min(max(0, cumulative.searchsorted(arc, side='right') - 1), len(path) - 2))
+    seg = cumulative[i + 1] - cumulative[i]
+    t = 0.0 if seg <= 0.0 else min(1.0, max(0.0, (arc - cumulative[i]) / seg))
+    return path[i] + t * (path[i + 1] - path[i])
+
+
 def resample(points, spacing):
     """Insert evenly spaced points on each segment so no two consecutive points are more than `spacing` apart.
 
