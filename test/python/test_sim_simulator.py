@@ -89,13 +89,14 @@ def test_teleport_or_reset_to_a_bad_pose_is_refused_and_changes_nothing(descript
 
 def test_schedules_fall_on_whole_steps():
     sim = Simulator(WORLD, ROBOT, SimParams(clock_rate=25.0))
-    scans = odoms = clocks = 0
+    scans = odoms = joints = clocks = 0
     for _ in range(int(round(2.0 / sim.dt))):
         sim.step()
         scans += sim.scan_due()
         odoms += sim.odom_due()
+        joints += sim.joint_state_due()
         clocks += sim.clock_due()
-    assert scans == 20 and odoms == 100 and clocks == 50
+    assert scans == 20 and odoms == 100 and joints == 20 and clocks == 50
     assert sim.time == pytest.approx(2.0, abs=1e-12)
 
 
@@ -137,6 +138,8 @@ def test_params_from_reads_flat_names_and_refuses_bad_values():
         params_from(lambda name, default: 'fast' if name == 'lidar_rate' else default)
     with pytest.raises(ValueError, match='physics_step'):
         params_from(lambda name, default: -1.0 if name == 'physics_step' else default)
+    with pytest.raises(ValueError, match='~joint_state_rate'):
+        params_from(lambda name, default: 0.0 if name == 'joint_state_rate' else default)
 
 
 def test_wheel_radius_parameter_drives_model_and_odometry():

@@ -11,15 +11,16 @@ import queue
 import sys
 import threading
 import time
+import warnings
 
 import rospy
-import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan
 from std_msgs.msg import Bool, UInt32
 from std_srvs.srv import SetBool, SetBoolResponse
+from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory
 
 from alandr.robot import load_robot
@@ -30,6 +31,17 @@ from alandr.srv import (GetBlockPose, GetBlockPoseResponse, ResetSim, ResetSimRe
 
 WORLD_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'world', 'odom', 'base_link', 'laser'
 CAMERA_FRAME = 'camera_optical_frame'
+
+
+def _direct_publisher(topic, msg_class):
+    """A rospy publisher without a send queue (queue_size=None): publish() writes to each subscriber's socket
+    itself. A queued publisher hands every message to one thread per subscriber and yields to it, which made up
+    half of sim_node's CPU (ten /clock subscribers at 50 Hz of sim time times the real-time factor). These
+    messages are small, so a subscriber that stops reading blocks the loop only once its socket buffer is full,
+    minutes later."""
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', SyntaxWarning)   # rospy's advice to pass a queue_size
+        return rospy.Publisher(topic, msg_class, queue_size=None)
 
 
 def _quaternion_z(yaw):
@@ -67,20 +79,20 @@ class SimNode:
         self._scan.scan_time = 1.0 / lp.rate_hz
         self._scan.time_increment = 0.0
         self._scan.range_min, self._scan.range_max = lp.range_min, lp.range_max
-        self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10)
-        self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=5)
-        self.odom_pub = rospy.Publisher('odom', Odometry, queue_size=10)
-        self.truth_pub = rospy.Publisher('ground_truth', Odometry, queue_size=10)
-        self.joint_pub = rospy.Publisher('joint_states', JointState, queue_size=10)
-        self.block_pub = rospy.Publisher('sim/block_pose', PoseStamped, queue_size=5)
+        self.clock_pub = _direct_publisher('/clock', Clock)
+        self.scan_pub = _direct_publisher('scan', LaserScan)
+        self.odom_pub = _direct_publisher('odom', Odometry)
+        self.truth_pub = _direct_publisher('ground_truth', Odometry)
+        self.joint_pub = _direct_publisher('joint_states', JointState)
+        self.block_pub = _direct_publisher('sim/block_pose', PoseStamped)
         self.start_pub = rospy.Publisher('sim/start_pose', PoseStamped, queue_size=1, latch=True)
-        self.collision_pub = rospy.Publisher('sim/collisions', UInt32, queue_size=5)
-        self.suction_pub = rospy.Publisher('suction/state', Bool, queue_size=10)
+        self.collision_pub = _direct_publisher('sim/collisions', UInt32)
+        self.suction_pub = _direct_publisher('suction/state', Bool)
+        self.tf_pub = _direct_publisher('/tf', TFMessage)
         self.image_pub = rospy.Publisher('camera/image_raw', Image, queue_size=2)
         self.info_pub = rospy.Publisher('camera/camera_info', CameraInfo, queue_size=2)
         self._bridge = None
         self._camera_info = self._make_camera_info()
-        self.tf = tf2_ros.TransformBroadcaster()
         rospy.Subscriber('cmd_vel', Twist, self._on_cmd_vel, queue_size=5)
         rospy.Subscriber('arm/command', JointTrajectory, self._on_arm_command, queue_size=5)
         rospy.Service('suction/enable', SetBool, self._call(self._suction))
@@ -247,7 +259,7 @@ class SimNode:
         tf.child_frame_id = BASE_FRAME
         tf.transform.translation.x, tf.transform.translation.y = x, y
         tf.transform.rotation = odom.pose.pose.orientation
-        self.tf.sendTransform(tf)
+        self.tf_pub.publish(TFMessage(transforms=[tf]))
         (gx, gy, gyaw), v_body, wz = self.sim.ground_truth()
         truth = Odometry()
         truth.header.stamp = stamp
@@ -259,6 +271,9 @@ class SimNode:
         truth.twist.twist.linear.x, truth.twist.twist.linear.y = float(v_body[0]), float(v_body[1])
         truth.twist.twist.angular.z = wz
         self.truth_pub.publish(truth)
+        self.suction_pub.publish(Bool(data=self.sim.suction.held))
+
+    def _publish_joint_states(self, stamp):
         names, positions, velocities = self.sim.joint_state()
         js = JointState()
         js.header.stamp = stamp
@@ -266,7 +281,6 @@ class SimNode:
         js.position = positions.tolist()
         js.velocity = velocities.tolist()
         self.joint_pub.publish(js)
-        self.suction_pub.publish(Bool(data=self.sim.suction.held))
 
     # --------------------------------------------------------------------------------------------------- loop
     def run(self):
@@ -284,11 +298,14 @@ class SimNode:
             sim.step()
             stamp = self._stamp()
             odom_due, scan_due, camera_due = sim.odom_due(), sim.scan_due(), sim.camera_due()
+            joints_due = sim.joint_state_due()
             # /clock first: no stamp is ever ahead of the clock
-            if odom_due or scan_due or camera_due or sim.clock_due():
+            if odom_due or scan_due or camera_due or joints_due or sim.clock_due():
                 self.clock_pub.publish(Clock(clock=stamp))
             if odom_due:
                 self._publish_odom(stamp)
+            if joints_due:
+                self._publish_joint_states(stamp)
             if scan_due:
                 self._publish_scan(stamp)
             if camera_due:

@@ -48,8 +48,9 @@ class SimParams:
     seed: int = 0
     rate: float = 1.0               # real-time factor to keep; 0 = as fast as possible
     duration: float = 0.0           # s of sim time after which the node exits 0; 0 = forever
-    odom_rate: float = 50.0         # Hz of sim time: /odom, tf, /joint_states, /ground_truth
-    clock_rate: float = 100.0       # Hz of sim time: /clock (also on every step that publishes anything)
+    odom_rate: float = 50.0         # Hz of sim time: /odom, tf, /ground_truth, suction/state
+    joint_state_rate: float = 10.0  # Hz of sim time: /joint_states (robot_state_publisher's tf of the arm)
+    clock_rate: float = 50.0        # Hz of sim time: /clock (also on every step that publishes anything)
     odom_noise: float = 0.0         # relative std of each wheel angle increment (on top of real slip)
     cmd_timeout: float = 0.5        # s of sim time without /cmd_vel after which the wheels stop
     start_x: Optional[float] = None     # m, world; None = draw from robot_start with the seed
@@ -66,8 +67,8 @@ class SimParams:
 
 # flat ROS parameter name -> (sub-dataclass or None, field)
 FLAT_PARAMS = {name: (None, name) for name in
-               ('world', 'seed', 'rate', 'duration', 'odom_rate', 'clock_rate', 'odom_noise', 'cmd_timeout', 'start_x',
-                'start_y', 'start_yaw', 'rtf_log_period')}
+               ('world', 'seed', 'rate', 'duration', 'odom_rate', 'joint_state_rate', 'clock_rate', 'odom_noise',
+                'cmd_timeout', 'start_x', 'start_y', 'start_yaw', 'rtf_log_period')}
 FLAT_PARAMS.update({
     'physics_step': ('physics', 'step'), 'wheel_radius': ('physics', 'wheel_radius'),
     'wheel_track': ('physics', 'wheel_track'), 'max_wheel_speed': ('physics', 'max_wheel_speed'),
@@ -104,8 +105,9 @@ def params_from(get, base=None):
         raise ValueError(f'parameter ~physics_step: expected 0 < step <= 0.05 s, got {params.physics.step}')
     if params.camera.rate_hz <= 0 or params.servo.kp <= 0:
         raise ValueError('parameters ~camera_rate and ~arm_kp must be > 0')
-    if params.lidar.rate_hz <= 0 or params.odom_rate <= 0 or params.clock_rate <= 0 or params.rate < 0:
-        raise ValueError('parameters ~lidar_rate, ~odom_rate and ~clock_rate must be > 0 and ~rate >= 0')
+    if min(params.lidar.rate_hz, params.odom_rate, params.joint_state_rate, params.clock_rate) <= 0 or params.rate < 0:
+        raise ValueError('parameters ~lidar_rate, ~odom_rate, ~joint_state_rate and ~clock_rate must be > 0 and '
+                         '~rate >= 0')
     return params
 
 
@@ -126,6 +128,7 @@ class Simulator:
         self.odometry = DiffDriveOdometry(self.physics.wheel_radius, self.physics.wheel_track, self.params.odom_noise)
         self.scan_every = _every(self.params.lidar.rate_hz, self.dt)
         self.odom_every = _every(self.params.odom_rate, self.dt)
+        self.joint_state_every = _every(self.params.joint_state_rate, self.dt)
         self.clock_every = _every(self.params.clock_rate, self.dt)
         self.camera_every = _every(self.params.camera.rate_hz, self.dt)
         self.ur3 = load_ur3()
@@ -309,6 +312,9 @@ class Simulator:
 
     def odom_due(self):
         return self.physics.steps % self.odom_every == 0
+
+    def joint_state_due(self):
+        return self.physics.steps % self.joint_state_every == 0
 
     def clock_due(self):
         return self.physics.steps % self.clock_every == 0
