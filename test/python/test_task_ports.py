@@ -170,6 +170,31 @@ def test_a_tf_publisher_gone_is_a_fault_at_once(node):
     assert liveness.tf_fault(node.tf, listener, 'map', 'world', 3.0) == '', 'static links never go stale'
 
 
+def test_the_tf_watch_parses_the_frames_only_when_the_chain_may_be_lost(node, monkeypatch):
+    def chain(map_odom_age):
+        now, buffer = rospy.get_time(), tf2_ros.Buffer(debug=False)
+        buffer.set_transform(transform('map', 'odom', 0.0, 0.0, 0.0, now - map_odom_age), '/slam_node')
+        buffer.set_transform(transform('odom', 'base_link', 0.0, 0.0, 0.0, now), '/sim_node')
+        return buffer
+    listener = types.SimpleNamespace(tf_sub=subscriber('/slam_node', '/sim_node'))
+    parsed = []
+    monkeypatch.setattr(liveness, 'tf_links', lambda buffer: parsed.append(1) or liveness.yaml.safe_load(
+        buffer.all_frames_as_yaml()))
+    fresh = chain(0.0)
+    watch = liveness.TfWatch(fresh, listener, 'map', 'base_link')
+    assert [watch.fault(3.0) for _ in range(5)] == [''] * 5 and not parsed, 'fresh and connected: no parse'
+    assert liveness.TfWatch(fresh, listener, 'map', 'nowhere').fault(3.0) == '', 'not published yet'
+    listener.tf_sub.impl.connections.pop(0)             # slam_node killed
+    assert watch.fault(3.0).startswith('tf map -> odom: its publisher /slam_node went away'), 'at once'
+    listener.tf_sub.impl.connections.append(conn('/slam_node'))
+    stale = chain(4.0)
+    watch = liveness.TfWatch(stale, listener, 'map', 'base_link')
+    parsed.clear()
+    assert watch.fault(10.0) == '' and not parsed
+    fault = watch.fault(3.0)
+    assert fault.startswith('tf map -> odom: no update for 4.0 s') and parsed, fault
+
+
 def test_stale_links_on_both_sides_of_the_chain():
     frames = {'odom': {'parent': 'map', 'broadcaster': '/slam_node', 'most_recent_transform': 14.0},
               'base_link': {'parent': 'odom', 'broadcaster': '/sim_node', 'most_recent_transform': 10.0},

@@ -51,6 +51,7 @@ class FollowerNode:
         self.robot = load_robot()
         self.buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buffer)
+        self.tf_watch = liveness.TfWatch(self.buffer, self.listener, self.p.global_frame, self.p.robot_frame)
         self.scan_lock = threading.Lock()
         self.scan = None
         self.laser_pose = None
@@ -173,8 +174,7 @@ class FollowerNode:
             now = rospy.Time.now()
             try:
                 pose, odom_pose = self.poses()
-                lost = liveness.tf_fault(self.buffer, self.listener, self.p.global_frame, self.p.robot_frame,
-                                         self.p.tf_stale_timeout_s)
+                lost = self.tf_watch.fault(self.p.tf_stale_timeout_s)
                 if lost:
                     return self.finish(log, False, f'no pose: {lost}')
                 last_pose_time = now

@@ -8,6 +8,7 @@ counts as lost when the node that last published it has no /tf connection to us 
 updated for timeout_s of ROS time. Static links (/tf_static) never go stale.
 """
 import rospy
+import tf2_ros
 import yaml
 
 
@@ -68,3 +69,27 @@ def tf_fault(buffer, listener, target, source, timeout_s):
     """stale_tf_link for a tf2_ros Buffer fed by the TransformListener listener, at the current ROS time."""
     return stale_tf_link(tf_links(buffer), target, source, rospy.get_time(), timeout_s,
                          lambda who: publisher_connected(listener.tf_sub, who))
+
+
+class TfWatch:
+    """tf_fault of one chain, cheap enough for every control cycle. tf_links parses the buffer's whole frame list
+    (most of a follower's CPU when done at its control rate), so it runs only when the chain's latest common time
+    is older than timeout_s or a node that published on /tf to us has lost its connection since: otherwise the
+    full check could not find a fault either."""
+
+    def __init__(self, buffer, listener, target, source):
+        self.buffer, self.listener, self.target, self.source = buffer, listener, target, source
+        self._seen = set()              # every /tf publisher connected to us so far
+
+    def fault(self, timeout_s):
+        publishers = {c.callerid_pub for c in list(self.listener.tf_sub.impl.connections)}
+        gone = not publishers >= self._seen
+        self._seen |= publishers
+        if not gone:
+            try:
+                latest = self.buffer.get_latest_common_time(self.target, self.source).to_sec()
+            except tf2_ros.TransformException:
+                return ''               # a frame not published yet is no fault (the caller's lookup says so)
+            if timeout_s <= 0 or latest <= 0.0 or rospy.get_time() - latest <= timeout_s:
+                return ''
+        return tf_fault(self.buffer, self.listener, self.target, self.source, timeout_s)

@@ -51,6 +51,7 @@ class RosPorts:
         self.failed_approaches = []
         self.over_unknown, self.last_choice = False, None
         self.looked = []                    # points LOOKed at in this mission (world)
+        self.tf_watch = liveness.TfWatch(node.tf, node.tf_listener, self.p.global_frame, self.p.robot_frame)
 
     # --- watchdog
     def _server_gone(self, client, what):
@@ -80,8 +81,7 @@ class RosPorts:
         source = self.node.suction_from
         if source and not liveness.publisher_connected(self.node.suction_sub, source):
             return f'{rospy.resolve_name("suction/state")}: its publisher {source} went away (no suction signal)'
-        return liveness.tf_fault(self.node.tf, self.node.tf_listener, self.p.global_frame, self.p.robot_frame,
-                                 self.p.tf_stale_timeout_s)
+        return self.tf_watch.fault(self.p.tf_stale_timeout_s)
 
     def _check(self):
         if rospy.is_shutdown():
