@@ -15,6 +15,7 @@ import tf2_ros
 from geometry_msgs.msg import PolygonStamped, PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan, GetPlanResponse
+from rospy.numpy_msg import numpy_msg
 
 from alandr.msg import FollowPathAction, FollowPathGoal, NavigateAction, NavigateFeedback, NavigateResult
 from alandr.nodes import nav_common
@@ -93,7 +94,7 @@ class PlannerNode:
         self.costmap_pub = (rospy.Publisher('~costmap', OccupancyGrid, queue_size=1, latch=True)
                             if self.p.publish_costmap else None)
         self.follow_client = GoalClient('follow_path', FollowPathAction) if self.p.follow else None
-        rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber('map', numpy_msg(OccupancyGrid), self.on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('move_base_simple/goal', PoseStamped, self.on_goal, queue_size=1)
         rospy.Subscriber('keep_out', PolygonStamped, self.on_keep_out, queue_size=1)
         rospy.Service('make_plan', GetPlan, self.on_make_plan)

@@ -22,6 +22,7 @@ import rospy
 import tf2_ros
 from geometry_msgs.msg import Point32, PolygonStamped, PoseStamped, Quaternion
 from nav_msgs.msg import OccupancyGrid
+from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import Bool, String, UInt32
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -96,7 +97,7 @@ class TaskNode:
         self.state_pub = rospy.Publisher('task/state', String, queue_size=5, latch=True)
         self.marker_pub = rospy.Publisher('task/markers', MarkerArray, queue_size=2, latch=True)
         self.keep_out_pub = rospy.Publisher('keep_out', PolygonStamped, queue_size=2, latch=True)
-        rospy.Subscriber('map', OccupancyGrid, self._on_map, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber('map', numpy_msg(OccupancyGrid), self._on_map, queue_size=1, buff_size=2 ** 24)
         self.suction_sub = rospy.Subscriber('suction/state', Bool, self._on_suction, queue_size=5)
         self.navigate = GoalClient('navigate', NavigateAction)
         self.arm = GoalClient('arm', ArmAction)

@@ -28,7 +28,9 @@ import tf2_ros
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
+from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import UInt32
+from tf2_msgs.msg import TFMessage
 
 from alandr.msg import DeliverAction, DeliverGoal, FollowPathActionGoal, FollowPathActionResult
 from alandr.nodes.action_client import GoalClient
@@ -186,12 +188,15 @@ class Worker:
                                  f'{self.cfg["startup_timeout"]:.0f} s', restart=True)
             time.sleep(0.5)
         rospy.init_node('run_trials_worker', anonymous=True, disable_signals=True)
+        # Paths come in `map`, and world -> map is static (slam_node, map_server): /tf_static is enough but while
+        # relocalise watches map -> base_link. The /tf stream (odom at 50 Hz of sim time, the arm, the map) would
+        # otherwise cost this process more than all its work.
         self.tf = tf2_ros.Buffer(rospy.Duration(30.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        rospy.Subscriber('/tf_static', TFMessage, self._on_tf_static, queue_size=10)
         self.initialpose = rospy.Publisher('initialpose', PoseWithCovarianceStamped, queue_size=2)
         rospy.Subscriber('ground_truth', Odometry, self._on_ground_truth, queue_size=20)
         rospy.Subscriber('sim/collisions', UInt32, self._on_collisions, queue_size=5)
-        rospy.Subscriber('map', OccupancyGrid, self._on_map, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber('map', numpy_msg(OccupancyGrid), self._on_map, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber('follow_path/goal', FollowPathActionGoal, self._on_follow_goal, queue_size=10)
         rospy.Subscriber('follow_path/result', FollowPathActionResult, self._on_follow_result, queue_size=10)
         self.client = GoalClient('deliver', DeliverAction)
@@ -225,6 +230,10 @@ class Worker:
         with self.lock:
             if self.tracking is not None:
                 self.tracking.add(t, (msg.pose.pose.position.x, msg.pose.pose.position.y, yaw))
+
+    def _on_tf_static(self, msg):
+        for t in msg.transforms:
+            self.tf.set_transform_static(t, msg._connection_header.get('callerid', 'tf_static'))
 
     def _on_collisions(self, msg):
         self.collisions = (int(msg.data), rospy.get_time())
@@ -261,6 +270,13 @@ class Worker:
 
     # --- one trial
     def relocalise(self, start):
+        listener = tf2_ros.TransformListener(self.tf)
+        try:
+            self._relocalise(start)
+        finally:
+            listener.unregister()
+
+    def _relocalise(self, start):
         x, y, yaw = start
         last_error = 'no tf map -> base_link'
         for _ in range(3):

@@ -18,6 +18,7 @@ Cells are indexed ``[row, col]`` = ``[y, x]``; cell (col, row) covers
 of cell (0, 0), no rotation).
 """
 import dataclasses
+import functools
 import math
 import threading
 from typing import Optional
@@ -26,6 +27,12 @@ import cv2
 import numpy as np
 
 from alandr.robot import load_robot
+
+
+@functools.lru_cache(maxsize=None)
+def _default_robot_radius():
+    """config/robot.yaml's circumscribed radius, read once (a costmap is built for every map message)."""
+    return load_robot().circumscribed_radius
 
 
 @dataclasses.dataclass
@@ -93,7 +100,7 @@ class Costmap:
         self.height, self.width = self.grid.shape
         p = self.params
         self.robot_radius = (p.robot_radius_m if p.robot_radius_m is not None
-                             else load_robot().circumscribed_radius)
+                             else _default_robot_radius())
         self.unknown = self.grid < 0
         self.keep_out_polygons = [np.asarray(poly, dtype=np.float64).reshape(-1, 2) for poly in keep_out]
         self.keep_out = np.zeros(self.grid.shape, bool)
