@@ -97,6 +97,27 @@ def test_dropoff_approach_behind_the_cabinet_is_right_first_time(planner, shift)
     assert math.dist(truth.approach.pose[:2], pose[:2]) < 1e-6
 
 
+@pytest.mark.parametrize('purpose, target, robot', [
+    ('pick', (1.126, -0.329), (-0.5, -0.3, 0.0)),
+    ('place', (WORLD.dropoff.x, WORLD.dropoff.y), (0.35, -0.46, 2.09))])
+def test_cropping_a_slam_sized_map_to_the_bounds_changes_no_choice(planner, purpose, target, robot):
+    room, room_origin = rasterize(WORLD, RES, 0.2)
+    big = np.full((512, 512), -1, np.int8)                      # hector-style: the room inside a 25.6 m grid
+    r0, c0 = 200, 190
+    big[r0:r0 + room.shape[0], c0:c0 + room.shape[1]] = room
+    origin = (room_origin[0] - c0 * RES, room_origin[1] - r0 * RES)
+    frame = (0.0, 0.0, 0.0)
+    part, part_origin = priors.crop_to_bounds(big, RES, origin, frame, WORLD)
+    assert part.shape[0] * part.shape[1] < big.size / 10
+    choices = [choose_on_map(planner, burn_priors(g, RES, o, frame, WORLD), RES, o, frame, target, purpose, robot,
+                             surface_z=TABLE.top if purpose == 'place' else 0.0, keep_out=KEEP_OUT,
+                             keep_out_margin_m=0.08, straight_in=purpose == 'place')
+               for g, o in ((big, origin), (part, part_origin))]
+    assert choices[0].approach.ok, choices[0].approach.reason
+    assert choices[1].approach.pose == pytest.approx(choices[0].approach.pose, abs=1e-9)
+    assert choices[1].dock_failures == choices[0].dock_failures
+
+
 def test_without_priors_an_approach_into_the_unseen_table_is_taken(planner):
     grid, origin = rasterize(WORLD, RES, 0.2)
     seen = unseen_east(grid, origin, 1.75)

@@ -23,7 +23,7 @@ from alandr.task import approach as approach_core
 from alandr.task.delivery import BLOCKED, NO_BLOB, UNREACHABLE, Result
 from alandr.task.machine import StateFailure
 from alandr.task.map_view import map_coverage, viewpoints
-from alandr.task.priors import burn_priors
+from alandr.task.priors import burn_priors, crop_to_bounds
 from alandr.task.search import search_centres, search_points
 from alandr.task.survey import in_region, plan_survey, region_outline
 
@@ -129,6 +129,7 @@ class RosPorts:
         origin = (msg.info.origin.position.x, msg.info.origin.position.y)
         frame = nav_common.planar_transform(self.node.tf, self.p.global_frame, self.p.world_frame, 1.0)
         if self.p.world_priors:
+            grid, origin = crop_to_bounds(grid, msg.info.resolution, origin, frame, self.world)
             grid = burn_priors(grid, msg.info.resolution, origin, frame, self.world,
                                table_grow_m=self.p.table_grow_m)
         return grid, msg.info.resolution, origin, frame

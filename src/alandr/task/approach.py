@@ -40,7 +40,7 @@ class Approach:
     ok: bool
     pose: Optional[Pose] = None          # base_link (x, y, yaw) in the target's frame
     reason: str = ''
-    candidates: int = 0                  # how many passed the reach test
+    candidates: int = 0                  # how many passed the reach test (up to the chosen one, if any)
 
 
 def candidate_poses(target_xy, ur3_x, params=None) -> List[Tuple[int, Pose]]:
@@ -94,18 +94,21 @@ def choose_approach(planner, target_xy, purpose, robot_xy=None, is_free: Callabl
         raise ValueError(f"purpose must be 'pick' or 'place', got {purpose!r}")
     is_free = is_free or (lambda pose: True)
     ur3_x = planner.robot.ur3_base_pose[0]
-    scored, reach_ok = [], 0
+    scored = []
     for rank, pose in candidate_poses(target_xy, ur3_x, p):
         if any(math.hypot(pose[0] - e[0], pose[1] - e[1]) < exclude_radius_m
                and abs(math.remainder(pose[2] - e[2], 2 * math.pi)) < 0.2 for e in exclude):
             continue
-        if not reachable(planner, target_xy, pose, purpose, surface_z, p):
-            continue
-        reach_ok += 1
         distance = 0.0 if robot_xy is None else math.hypot(pose[0] - robot_xy[0], pose[1] - robot_xy[1])
         scored.append((distance + p.rank_weight_m * rank, pose))
     scored.sort(key=lambda item: item[0])
+    reach_ok = 0
     for _, pose in scored:
+        # best score first, and the reach test (inverse kinematics) only up to the first free pose: it costs far
+        # more than the score, and most candidates lie behind the chosen one
+        if not reachable(planner, target_xy, pose, purpose, surface_z, p):
+            continue
+        reach_ok += 1
         if is_free(pose):
             return Approach(True, pose, '', reach_ok)
     what = 'no reachable base pose' if not reach_ok else f'all {reach_ok} reachable base poses are blocked'

@@ -53,3 +53,32 @@ def burn_priors(grid, resolution, origin, T_map_world, world, walls=True, table=
         mask |= (np.abs(lx) <= t.size[0] / 2 + table_grow_m) & (np.abs(ly) <= t.size[1] / 2 + table_grow_m)
     out[mask] = OCCUPIED
     return out
+
+
+def crop_to_bounds(grid, resolution, origin, T_map_world, world, margin_cells=2):
+    """(the part of grid over world.bounds and margin_cells around it, its origin). burn_priors makes everything
+    beyond the bounds a wall, so nothing there is free: the crop leaves the costmaps and searches built on it the
+    same, and a SLAM map is mostly cells outside the room (512 x 512 cells of 0.05 m for scene1's 8 m x 6 m).
+
+    >>> from alandr.sim.world import load_world
+    >>> w = load_world('worlds/scene1.yaml')
+    >>> w.bounds
+    (-4.0, -3.0, 4.0, 3.0)
+    >>> part, o = crop_to_bounds(np.zeros((512, 512), np.int8), 0.05, (-12.8, -12.8), (0.0, 0.0, 0.0), w)
+    >>> part.shape, [round(v, 2) for v in o]
+    ((124, 164), [-4.1, -3.1])
+    """
+    grid = np.asarray(grid)
+    rows, cols = grid.shape
+    tx, ty, yaw = T_map_world
+    c, s = math.cos(yaw), math.sin(yaw)
+    x0, y0, x1, y1 = world.bounds
+    corners = [(tx + c * x - s * y, ty + s * x + c * y) for x in (x0, x1) for y in (y0, y1)]
+    xs, ys = [p[0] for p in corners], [p[1] for p in corners]
+    col0 = max(0, math.floor((min(xs) - origin[0]) / resolution) - margin_cells)
+    col1 = min(cols, math.ceil((max(xs) - origin[0]) / resolution) + margin_cells)
+    row0 = max(0, math.floor((min(ys) - origin[1]) / resolution) - margin_cells)
+    row1 = min(rows, math.ceil((max(ys) - origin[1]) / resolution) + margin_cells)
+    if col0 >= col1 or row0 >= row1:
+        return grid, tuple(origin)
+    return grid[row0:row1, col0:col1], (origin[0] + col0 * resolution, origin[1] + row0 * resolution)
