@@ -73,9 +73,9 @@ def tf_fault(buffer, listener, target, source, timeout_s):
 
 class TfWatch:
     """tf_fault of one chain, cheap enough for every control cycle. tf_links parses the buffer's whole frame list
-    (most of a follower's CPU when done at its control rate), so it runs only when the chain's latest common time
-    is older than timeout_s or a node that published on /tf to us has lost its connection since: otherwise the
-    full check could not find a fault either."""
+    (a fifth of follower_node's CPU when done at its control rate), so it runs only when the chain's latest common
+    time is older than timeout_s or a node that published on /tf to us has lost its connection since: otherwise
+    the full check could not find a fault either."""
 
     def __init__(self, buffer, listener, target, source):
         self.buffer, self.listener, self.target, self.source = buffer, listener, target, source

@@ -188,7 +188,7 @@ class Worker:
                                  f'{self.cfg["startup_timeout"]:.0f} s', restart=True)
             time.sleep(0.5)
         rospy.init_node('run_trials_worker', anonymous=True, disable_signals=True)
-        # Paths come in `map`, and world -> map is static (slam_node, map_server): /tf_static is enough but while
+        # Paths come in `map`, and world -> map is static (slam_node, map_server): /tf_static is enough, except while
         # relocalise watches map -> base_link. The /tf stream (odom at 50 Hz of sim time, the arm, the map) would
         # otherwise cost this process more than all its work.
         self.tf = tf2_ros.Buffer(rospy.Duration(30.0))
