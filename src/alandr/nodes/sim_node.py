@@ -36,9 +36,10 @@ CAMERA_FRAME = 'camera_optical_frame'
 def _direct_publisher(topic, msg_class):
     """A rospy publisher without a send queue (queue_size=None): publish() writes to each subscriber's socket
     itself. A queued publisher hands every message to one thread per subscriber and yields to it, which made up
-    half of sim_node's CPU (ten /clock subscribers at 50 Hz of sim time times the real-time factor). These
-    messages are small, so a subscriber that stops reading blocks the loop only once its socket buffer is full,
-    minutes later."""
+    half of sim_node's CPU (ten /clock subscribers at 50 Hz of sim time times the real-time factor, seven on /tf).
+    Only for tiny messages with many subscribers (/clock, sim_node's /tf, suction/state): a subscriber that stops
+    reading then blocks the loop only once its socket buffer is full, tens of minutes of sim time later. The
+    larger messages keep their queues."""
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', SyntaxWarning)   # rospy's advice to pass a queue_size
         return rospy.Publisher(topic, msg_class, queue_size=None)
@@ -80,15 +81,15 @@ class SimNode:
         self._scan.time_increment = 0.0
         self._scan.range_min, self._scan.range_max = lp.range_min, lp.range_max
         self.clock_pub = _direct_publisher('/clock', Clock)
-        self.scan_pub = _direct_publisher('scan', LaserScan)
-        self.odom_pub = _direct_publisher('odom', Odometry)
-        self.truth_pub = _direct_publisher('ground_truth', Odometry)
-        self.joint_pub = _direct_publisher('joint_states', JointState)
-        self.block_pub = _direct_publisher('sim/block_pose', PoseStamped)
-        self.start_pub = rospy.Publisher('sim/start_pose', PoseStamped, queue_size=1, latch=True)
-        self.collision_pub = _direct_publisher('sim/collisions', UInt32)
-        self.suction_pub = _direct_publisher('suction/state', Bool)
         self.tf_pub = _direct_publisher('/tf', TFMessage)
+        self.suction_pub = _direct_publisher('suction/state', Bool)
+        self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=5)
+        self.odom_pub = rospy.Publisher('odom', Odometry, queue_size=10)
+        self.truth_pub = rospy.Publisher('ground_truth', Odometry, queue_size=10)
+        self.joint_pub = rospy.Publisher('joint_states', JointState, queue_size=10)
+        self.block_pub = rospy.Publisher('sim/block_pose', PoseStamped, queue_size=5)
+        self.start_pub = rospy.Publisher('sim/start_pose', PoseStamped, queue_size=1, latch=True)
+        self.collision_pub = rospy.Publisher('sim/collisions', UInt32, queue_size=5)
         self.image_pub = rospy.Publisher('camera/image_raw', Image, queue_size=2)
         self.info_pub = rospy.Publisher('camera/camera_info', CameraInfo, queue_size=2)
         self._bridge = None
