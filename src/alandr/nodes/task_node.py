@@ -229,6 +229,12 @@ class TaskNode:
             block = (b.x, b.y, nav_common.yaw_from_quaternion(Quaternion(x=b.qx, y=b.qy, z=b.qz, w=b.qw)))
         except (rospy.ROSException, rospy.ServiceException) as err:
             rospy.logwarn(f'task_node: sim/get_block_pose: {err}')
+        if self.start_pose is None:
+            # latched, but our connection to sim_node may not stand yet when the first goal comes soon after start-up
+            try:
+                self._on_start_pose(rospy.wait_for_message('sim/start_pose', PoseStamped, timeout=5.0))
+            except rospy.ROSException as err:
+                rospy.logwarn(f'task_node: sim/start_pose: {err}')
         return {'collisions': self.collisions, 'start_pose': self.start_pose, 'block': block}
 
     def write_result_file(self, result, verdict, wall_s, before, world_path=''):
