@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from alandr.mapping.map_files import OCCUPIED
+from alandr.task.map_view import to_map
 
 
 def burn_priors(grid, resolution, origin, T_map_world, world, walls=True, table=True, table_grow_m=0.0):
@@ -70,11 +71,8 @@ def crop_to_bounds(grid, resolution, origin, T_map_world, world, margin_cells=2)
     """
     grid = np.asarray(grid)
     rows, cols = grid.shape
-    tx, ty, yaw = T_map_world
-    c, s = math.cos(yaw), math.sin(yaw)
     x0, y0, x1, y1 = world.bounds
-    corners = [(tx + c * x - s * y, ty + s * x + c * y) for x in (x0, x1) for y in (y0, y1)]
-    xs, ys = [p[0] for p in corners], [p[1] for p in corners]
+    xs, ys, _ = to_map(T_map_world, [x0, x0, x1, x1], [y0, y1, y0, y1])     # the bounds' corners
     col0 = max(0, math.floor((min(xs) - origin[0]) / resolution) - margin_cells)
     col1 = min(cols, math.ceil((max(xs) - origin[0]) / resolution) + margin_cells)
     row0 = max(0, math.floor((min(ys) - origin[1]) / resolution) - margin_cells)
