@@ -20,6 +20,7 @@ search_rings: 1
 survey: true                 # oblique camera looks from outside the block region before any approach to it
 survey_region_margin_m: 0.10 # m, survey stops keep the robot this clear of the block region
 keep_out_margin_m: 0.05      # m, the drives between survey stops keep the robot's circle off the region grown by this
+block_keep_out_m: 0.0        # m, the drive to a seen block's approach keeps off its square grown by this (< 0: not)
 survey_min_area_px: 60.0     # block top face must cover this many px where a look counts as seeing it
 place_steps: 4               # Release: the drop-off point first, then 4 steps towards the shifted place point
 

@@ -19,6 +19,7 @@ from alandr.nodes import liveness, nav_common, task_ports
 from alandr.nodes.task_node import TaskNodeParams
 from alandr.robot import load_robot
 from alandr.sim.world import load_world
+from alandr.task.approach import ApproachParams
 from alandr.task.machine import StateFailure
 from alandr.task.survey import SurveyParams, SurveyPlan, SurveyStop
 
@@ -96,6 +97,7 @@ def node(planner):
     n = types.SimpleNamespace(
         params=TaskNodeParams(), tf=buffer, tf_listener=types.SimpleNamespace(tf_sub=subscriber('/slam_node')),
         map_msg=grid, grasp_planner=planner, robot=planner.robot, survey_params=SurveyParams(),
+        approach_params=ApproachParams(),
         navigate=FakeClient('/planner_node', NavigateResult(success=True)),
         arm=FakeClient('/arm_node', ArmResult(success=True)), suction_sub=subscriber('/sim_node'),
         suction_from='/sim_node', last_block=None, preempt=False, keep_out=[])
@@ -123,6 +125,24 @@ def test_a_preempted_survey_still_takes_the_arm_back_to_transit(ports, node, mon
         list(node.grasp_planner.model.transit))
     assert node.arm.cancelled == 0 and node.arm.left <= 0, 'the transit goal must run to its end'
     assert node.keep_out[0] and node.keep_out[-1] == [], 'the keep-out area is set, then cleared'
+
+
+def test_the_drive_to_a_seen_block_keeps_out_of_its_square_and_clears_it(ports, node):
+    node.last_block = (0.6, -0.2)
+    choice = ports.choose_approach(node.last_block, 'pick')
+    assert choice.ok, choice.reason
+    assert ports.drive_to(choice.value, 60.0).ok
+    assert len(node.keep_out) == 2 and node.keep_out[-1] == [], 'set for the drive, then cleared'
+    square = node.keep_out[0]
+    half = ports.world.block.size / 2
+    assert [min(v[0] for v in square), max(v[0] for v in square)] == pytest.approx([0.6 - half, 0.6 + half])
+    assert [min(v[1] for v in square), max(v[1] for v in square)] == pytest.approx([-0.2 - half, -0.2 + half])
+    for target, purpose in (((0.9, -0.2), 'pick'), (ports.dropoff_point(), 'place')):    # a search centre
+        node.keep_out.clear()
+        choice = ports.choose_approach(target, purpose)
+        assert choice.ok, choice.reason
+        assert ports.drive_to(choice.value, 60.0).ok
+        assert node.keep_out == []
 
 
 def test_a_lost_arm_server_ends_a_navigate_wait_naming_it(ports, node):

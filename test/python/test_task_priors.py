@@ -14,7 +14,8 @@ from alandr.task import approach, delivery, evaluation, map_view, priors, search
 from alandr.task.approach import choose_on_map, keep_out_violated, rectangles_overlap
 from alandr.task.priors import burn_priors
 from alandr.tools.map_from_world import rasterize
-from alandr.planning.docking import robot_rectangles
+from alandr.planning.costmap import Costmap, CostmapParams
+from alandr.planning.docking import plan_docking, robot_rectangles
 
 WORLD = load_world('worlds/scene1.yaml')
 TABLE = WORLD.table
@@ -141,3 +142,46 @@ def test_block_behind_the_sofa_by_the_wall_is_unreachable(planner):
     assert not choice.approach.ok
     assert choice.approach.reason.startswith('unreachable: ')
     assert choice.dock_failures == 4
+
+
+def footprint_gap(path, block_xy, block_size):
+    """Smallest distance (m) from the block's circumscribed circle to the footprint driven along path (heading
+    along each segment, sampled every ~2 cm); < 0: the base touches the block."""
+    x0, y0, x1, y1 = load_robot().footprint
+    pts = np.asarray(path, dtype=float)
+    worst = math.inf
+    for a, b in zip(pts[:-1], pts[1:]):
+        yaw = math.atan2(b[1] - a[1], b[0] - a[0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        for t in np.linspace(0.0, 1.0, max(2, int(math.dist(a, b) / 0.02) + 1)):
+            x, y = a + t * (b - a)
+            px = c * (block_xy[0] - x) + s * (block_xy[1] - y)
+            py = -s * (block_xy[0] - x) + c * (block_xy[1] - y)
+            worst = min(worst, math.hypot(max(x0 - px, 0.0, px - x1), max(y0 - py, 0.0, py - y1)))
+    return worst - block_size / math.sqrt(2)
+
+
+@pytest.mark.parametrize('block, robot', [((1.07, -0.41), (2.25, -0.64)), ((1.01, -0.19), (2.21, -0.11)),
+                                          ((1.07, -0.13), (2.25, -0.35))])
+def test_the_seen_block_as_an_obstacle_keeps_the_drive_to_its_approach_off_it(planner, block, robot):
+    """The block lies below the lidar: given as an obstacle polygon (what task_node publishes on keep_out while it
+    drives to the pick approach), the chosen pose has a docking plan on the planner's costmap with that keep-out,
+    and the base passes the block with its footprint clearance. Without it, the first case's path runs over it."""
+    grid, origin = rasterize(WORLD, RES, 0.2)
+    grid = burn_priors(grid, RES, origin, (0.0, 0.0, 0.0), WORLD)
+    size = WORLD.block.size
+    h = size / 2
+    square = [(block[0] - h, block[1] - h), (block[0] + h, block[1] - h), (block[0] + h, block[1] + h),
+              (block[0] - h, block[1] + h)]
+    gaps = []
+    for obstacles in ([], [square]):
+        choice = choose_on_map(planner, grid, RES, origin, (0.0, 0.0, 0.0), block, 'pick', robot + (0.0,),
+                               keep_out=KEEP_OUT, keep_out_margin_m=0.12, obstacles=obstacles)
+        assert choice.approach.ok, choice.approach.reason
+        pose = choice.approach.pose
+        costmap = Costmap(grid, RES, origin, CostmapParams(), obstacles)
+        plan = plan_docking(costmap, robot, pose[:2], final_yaw=pose[2], robot=load_robot())
+        gaps.append(footprint_gap(plan.path, block, size))
+    assert gaps[1] >= 0.03
+    if block == (1.07, -0.41):
+        assert gaps[0] < 0.0

@@ -62,6 +62,8 @@ class TaskNodeParams:
     survey: bool = True                # SurveyBlock: oblique looks from outside the block region first
     keep_out_margin_m: float = 0.05    # SurveyBlock: plans keep the robot's circle off the block region grown by
     # this (< 0: no keep-out area)
+    block_keep_out_m: float = 0.0      # TravelToBlock: plans keep the robot's circle off the seen block's square
+    # grown by this, and the docking stretch its footprint (< 0: no keep-out area)
     dock_checks: int = 12              # candidates per map pass checked for a docking plan before giving up
     view_before_place: bool = False    # viewpoints also before a drop-off approach over unknown cells
     server_silence_s: float = 60.0     # sim s without server status = gone (a dead one's connection drops at once)

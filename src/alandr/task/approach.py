@@ -162,7 +162,8 @@ def keep_out_violated(pose, rectangles, keep_out, margin_m) -> bool:
 
 def choose_on_map(planner, grid, resolution, origin, T_map_world, target_xy, purpose, robot_world, margin_m=0.03,
                   surface_z=0.0, exclude: Sequence[Pose] = (), params=None, dock_checks=12, robot=None,
-                  docking_params=None, keep_out=(), keep_out_margin_m=0.08, straight_in=False) -> MapChoice:
+                  docking_params=None, keep_out=(), keep_out_margin_m=0.08, straight_in=False,
+                  obstacles=()) -> MapChoice:
     """choose_approach on an occupancy grid (map frame; poses and points in world, T_map_world = world in map).
 
     A candidate must have its footprint and arm envelope (grown by margin_m) on free cells - known free ones first,
@@ -172,6 +173,9 @@ def choose_on_map(planner, grid, resolution, origin, T_map_world, target_xy, pur
     docking failure caused by the robot's own cell (start_in_obstacle, ...) does not count against the candidate.
     straight_in: the docking stretch must run along the pose's own heading (no turn in place at the end), the
     report's sideways approach; the planner tries that heading first.
+    obstacles: polygons ((x, y) vertices in world) whose cells count as occupied in both checks, as planner_node's
+    keep-out area does (the seen block while the base drives to it), so the chosen pose has the docking plan the
+    planner will find.
     """
     from alandr.planning import astar
     from alandr.planning.costmap import Costmap, CostmapParams
@@ -182,11 +186,12 @@ def choose_on_map(planner, grid, resolution, origin, T_map_world, target_xy, pur
         return tuple(float(v) for v in pose_to_map(T_map_world, *pose))
 
     rects = robot_rectangles(robot if robot is not None else planner.robot)
-    docking_map = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=True))
+    obstacles = [[to_map((x, y, 0.0))[:2] for x, y in polygon] for polygon in obstacles]
+    docking_map = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=True), obstacles)
     start = to_map(robot_world)[:2]
     failures = 0
     for allow_unknown in (False, True):
-        costmap = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=allow_unknown))
+        costmap = Costmap(grid, resolution, origin, CostmapParams(allow_unknown=allow_unknown), obstacles)
         left = [dock_checks]
 
         def usable(pose):
