@@ -9,7 +9,8 @@ import pytest
 
 from alandr.control.controllers import make_controller
 from alandr.control.path_controller import HANDOVER_MAX_AGE_S, FollowerParams, Handover
-from alandr.planning import polyline
+from alandr.nodes.planner_node import continued_plan
+from alandr.planning import astar, polyline
 
 DT = 0.05
 CONTROLLERS = ('pd', 'pursuit')
@@ -140,3 +141,45 @@ def test_pd_blend_replaces_only_the_stop_branch_and_slows_near_the_waypoint():
     assert fresh.speed(0.0, 1.0, 0.45) == 0.0, 'the report law without a blend'
     pd.compute((0.5, 0.0, 0.0), 0.1)  # the first target reached: the report's law again
     assert not pd.blending and pd.speed(0.0, 1.0, 0.45) == 0.0
+
+
+def replan_far_ahead(name, lead_m, latency_s=1.3, turn=1.0):
+    """Drive 4 s along a 6 m straight plan; the map then blocks it 2.5 m ahead (beyond planner_node's
+    replan_brake_m, so the robot drives on) and the replan, which takes latency_s, leaves the line at `turn` rad
+    from its start: the robot itself at the check (lead_m = 0), or the end of astar.lead_path, continued by it as
+    planner_node does. Returns the new plan and the poses driven after the switch."""
+    params = FollowerParams(controller=name)
+    old_path = polyline.resample([(0.0, 0.0), (6.0, 0.0)], 0.25)
+    old = make_controller(old_path, params=params)
+    pose, t = (0.0, 0.0, 0.0), 0.0
+    for _ in range(int(4.0 / DT)):
+        _, pose = step(old, pose, t)
+        t += DT
+    check = pose[:2]
+    blocked = int(np.searchsorted(polyline.cumulative_length(old_path), check[0] + 2.5))
+    lead = astar.lead_path(old_path, check, blocked, lead_m, 1.0) if lead_m > 0 else np.array([check])
+    start = lead[-1]
+    detour = polyline.resample([start, (start[0] + 2.0 * math.cos(turn), start[1] + 2.0 * math.sin(turn))], 0.25)
+    plan = continued_plan(lead, (detour, None))[0] if len(lead) >= 2 else detour
+    for _ in range(int(latency_s / DT)):        # the old plan is driven while the new one is made
+        _, pose = step(old, pose, t)
+        t += DT
+    new = make_controller(plan, params=params, handover=old.handover())
+    driven = []
+    for _ in range(int(6.0 / DT)):
+        _, pose = step(new, pose, t)
+        driven.append(pose)
+        t += DT
+    return plan, np.array(driven)
+
+
+@pytest.mark.parametrize('name', CONTROLLERS)
+def test_a_replan_far_ahead_starts_ahead_of_the_robot_and_is_driven_without_turning_back(name):
+    plan, driven = replan_far_ahead(name, 0.5)
+    off = max(polyline.distance_to_polyline(plan, p[:2]) for p in driven)
+    assert off <= 0.05, f'{name}: {off:.3f} m off the new plan'
+    assert np.all(np.diff(driven[:, 0]) > -1e-3), f'{name}: the robot backed or turned back'
+    # the old planner_node: the new plan starts where the robot stood at the check, 0.4 m behind it by now
+    plan, driven = replan_far_ahead(name, 0.0)
+    off = max(polyline.distance_to_polyline(plan, p[:2]) for p in driven)
+    assert off > 0.15 or np.any(np.diff(driven[:, 0]) < -1e-3), f'{name}: only {off:.3f} m off and no turn back'

@@ -11,7 +11,7 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import OccupancyGrid
 
 from alandr.nodes import nav_common
-from alandr.nodes.planner_node import costmap_from_message, path_clearance
+from alandr.nodes.planner_node import continued_plan, costmap_from_message, path_clearance
 from alandr.planning.costmap import CostmapParams
 
 
@@ -60,6 +60,16 @@ def test_path_message_headings_and_final_yaw():
     assert yaws == pytest.approx([math.pi / 2, 0.0, 3.0])
     msg = nav_common.path_message(np.array([[0.0, 0.0], [1.0, 0.0]]), 'map', rospy.Time(0), headings=[0.7, 0.7])
     assert nav_common.yaw_from_quaternion(msg.poses[0].pose.orientation) == pytest.approx(0.7)
+
+
+def test_a_replan_from_the_leads_end_is_continued_by_the_lead():
+    lead = np.array([(0.1, 0.0), (0.5, 0.0), (0.5, 0.4)])
+    docked = np.array([(0.5, 0.4), (1.0, 0.4), (1.5, 0.4)])
+    points, headings = continued_plan(lead, (docked, [0.0, 0.1, 0.1]))
+    assert points.tolist() == [[0.1, 0.0], [0.5, 0.0], [0.5, 0.4], [1.0, 0.4], [1.5, 0.4]]
+    assert headings == pytest.approx([0.0, math.pi / 2, 0.0, 0.1, 0.1])
+    points, headings = continued_plan(lead, (docked, None))
+    assert len(points) == 5 and headings is None
 
 
 def test_poses_in_another_frame_are_transformed_with_tf():

@@ -33,6 +33,9 @@ class PlannerNodeParams:
     replan: bool = True  # replan when newly occupied cells block the executing path
     replan_brake_m: float = 1.0  # ... and while it replans, the robot stops when the blockage is this close ahead:
     replan_stop_m: float = 0.15  # within this far along the plan (or before the blockage)
+    replan_lead_m: float = 0.5  # a replan whose blockage lies farther ahead starts this far along the plan (or as far
+    # as the robot drove during the last such replan, x 1.25), but not nearer than replan_brake_m to the blockage; 0: at
+    # the robot
     publish_costmap: bool = True
     tf_timeout_s: float = 1.0
 
@@ -54,6 +57,17 @@ def costmap_from_message(msg, params, keep_out=()):
 def path_clearance(costmap, points):
     """Per waypoint, m from it to the nearest obstacle beyond the robot's radius (FollowPath's clearance)."""
     return [costmap.clearance_world(x, y) - costmap.robot_radius for x, y in points]
+
+
+def continued_plan(lead, plan):
+    """(points, headings) of `plan`, which starts at lead's last point, with the stretch `lead` ((N, 2), N >= 2)
+    in front of it; the lead's headings point along it."""
+    points, headings = plan
+    joined = np.vstack([lead[:-1], points])
+    if headings is None:
+        return joined, None
+    steps = np.diff(lead, axis=0)
+    return joined, [math.atan2(dy, dx) for dx, dy in steps] + list(headings)
 
 
 def plan_keeping_out(plan_fn, costmap):
@@ -88,6 +102,7 @@ class PlannerNode:
         self.replan_lock = threading.RLock()
         self.active = None  # the executing goal: dict(goal, final_yaw, path, costmap, docking, owner, params)
         self.generation = 0  # counts follow_path goals sent; callbacks of older ones are ignored
+        self.replan_drift_m = 0.0  # how far the robot drove during the last replan it did not brake for
         self.owners = 0  # counts goals (navigate or move_base_simple); replans keep the owner
         self.outcome = None  # (owner, succeeded, reason) of the last finished goal
         self.plan_pub = rospy.Publisher('plan', Path, queue_size=1, latch=True)
@@ -185,15 +200,24 @@ class PlannerNode:
             return
         rospy.loginfo('planner_node: the map now blocks the plan at waypoint %d (%.2f, %.2f): replanning', blocked,
                       path[blocked, 0], path[blocked, 1])
-        self.brake(costmap, path, (x, y), blocked)
-        try:
-            result = self.plan_from((x, y), active['goal'], costmap, active['params'], active['docking'],
-                                    active['final_yaw'])
-        except astar.PlanningError as err:
-            rospy.logwarn('planner_node: replanning failed (%s); cancelling the goal', err)
+        lead = None
+        if not self.brake(costmap, path, (x, y), blocked) and self.p.replan_lead_m > 0.0:
+            lead = astar.lead_path(path, (x, y), blocked, max(self.p.replan_lead_m, 1.25 * self.replan_drift_m),
+                                   self.p.replan_brake_m)
+            lead = lead if len(lead) >= 2 else None
+        result = failure = None
+        for start in ((tuple(lead[-1]), (x, y)) if lead is not None else ((x, y),)):
+            try:
+                result = self.plan_from(start, active['goal'], costmap, active['params'], active['docking'],
+                                        active['final_yaw'])
+                break
+            except astar.PlanningError as err:
+                failure, lead = err, None   # from the lead's end: try again from the robot itself
+        if result is None:
+            rospy.logwarn('planner_node: replanning failed (%s); cancelling the goal', failure)
             with self.lock:
                 if self.active is not None:
-                    self.outcome = (self.active['owner'], False, f'replanning failed: {err}')
+                    self.outcome = (self.active['owner'], False, f'replanning failed: {failure}')
                 self.active = None
             if self.follow_client is not None:
                 self.follow_client.cancel_all_goals()
@@ -201,6 +225,15 @@ class PlannerNode:
         with self.lock:
             if self.active is not active:
                 return  # a new goal (or the follower's result) came while this replan was planned
+        if lead is not None:
+            result = continued_plan(lead, result)
+            try:
+                now = nav_common.robot_pose(self.buffer, self.p.global_frame, self.p.robot_frame, self.p.tf_timeout_s)
+                self.replan_drift_m = math.hypot(now[0] - x, now[1] - y)
+            except nav_common.PoseUnavailable:
+                pass
+            rospy.loginfo('planner_node: the replan starts %.2f m along the plan; the robot drove %.2f m meanwhile',
+                          float(polyline.path_length(lead)), self.replan_drift_m)
         self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'],
                      active['params'])
 
@@ -209,22 +242,24 @@ class PlannerNode:
         and then, the new plan starting where it stood at the check, often turn back: when the blockage lies within
         ~replan_brake_m ahead, the follower gets the plan cut ~replan_stop_m on (or before the blockage) and brakes
         to its end along the speed profile, or is stopped when none of it is left (astar.brake_path). Neither goal
-        is the active plan: the callbacks of both (and of the goal they replace) are ignored."""
+        is the active plan: the callbacks of both (and of the goal they replace) are ignored. True when it braked;
+        otherwise the replan starts ahead of the robot (~replan_lead_m, astar.lead_path)."""
         if self.follow_client is None:
-            return
+            return False
         cut = astar.brake_path(path, robot_xy, blocked, self.p.replan_brake_m, self.p.replan_stop_m)
         if cut is None:
-            return
+            return False
         with self.lock:
             self.generation += 1
         rospy.loginfo('planner_node: stopping while replanning (%.2f m of the plan left)',
                       float(polyline.path_length(cut)) if len(cut) else 0.0)
         if len(cut) == 0:
             self.follow_client.cancel_all_goals()
-            return
+            return True
         msg = nav_common.path_message(cut, self.p.global_frame, rospy.Time.now())
         self.follow_client.send_goal(FollowPathGoal(path=msg, has_final_yaw=False,
                                                     clearance=path_clearance(costmap, cut)))
+        return True
 
     # Planning ----------------------------------------------------------------------------------------------------
     def plan_from(self, start, goal, costmap, params, use_docking, final_yaw):

@@ -413,5 +413,34 @@ def brake_path(path, robot_xy, blocked_index, brake_m, stop_m, min_ahead_m=0.05)
     end = arc + min(ahead, stop_m)
     if end - arc < min_ahead_m:
         return np.zeros((0, 2))
+    return _stretch(path, cumulative, nearest, segment, end)
+
+
+def lead_path(path, robot_xy, blocked_index, lead_m, keep_m):
+    """Where the replan of a path blocked at waypoint `blocked_index` starts when the robot drives on while it is
+    planned (brake_path returned None): the path from the robot's projection to lead_m further along it, but not
+    nearer than keep_m to the blockage. Its last point is the new plan's start, and the new plan continues it, so
+    the follower switches to a plan that begins ahead of the robot instead of where it stood at the check (and
+    would turn back to). Only the projection when no lead is left.
+
+    >>> path = np.array([(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (1.5, 0.0), (2.0, 0.0), (2.5, 0.0)])
+    >>> lead_path(path, (0.1, 0.02), 5, 0.6, 1.0).round(6).tolist()
+    [[0.1, 0.0], [0.5, 0.0], [0.7, 0.0]]
+    >>> lead_path(path, (0.1, 0.02), 3, 0.6, 1.0).round(6).tolist()    # blocked 1.4 m ahead: 0.4 m of lead
+    [[0.1, 0.0], [0.5, 0.0]]
+    >>> lead_path(path, (0.1, 0.02), 2, 0.6, 1.0).round(6).tolist()
+    [[0.1, 0.0]]
+    """
+    path = polyline.as_path(path)
+    _, nearest, segment, arc, _ = polyline.project(path, robot_xy)
+    cumulative = polyline.cumulative_length(path)
+    end = min(arc + lead_m, cumulative[blocked_index] - keep_m)
+    if end <= arc + 1e-9:
+        return nearest[None, :]
+    return _stretch(path, cumulative, nearest, segment, end)
+
+
+def _stretch(path, cumulative, nearest, segment, end):
+    """The path from `nearest` (a point on `segment`) to arc length `end`, which lies beyond it."""
     inside = path[segment + 1:][cumulative[segment + 1:] < end - 1e-9]
     return np.vstack([nearest, inside, polyline.point_at(path, cumulative, end)])
