@@ -17,6 +17,7 @@ cost_weight: 3.0              # weight of the inflation cost against path length
 waypoint_spacing_m: 0.25      # maximum spacing of the published waypoints
 goal_tolerance_m: 0.0         # > 0: plan to the nearest reachable free cell within this of a bad goal
 simplify: true                # clearance-keeping line-of-sight shortcuts
+search_margin_m: 1.0          # m: A* searches the known cells, start and goal grown by this first (< 0: the whole map)
 
 # Docking (make_docking_plan)
 docking_margin_m: 0.03        # clearance kept around the footprint and the arm's transit envelope

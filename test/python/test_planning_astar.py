@@ -258,3 +258,52 @@ def test_path_blocked_detects_newly_occupied_cells():
     assert cm.is_lethal_world(*start)
     assert astar.path_blocked(cm, np.array([start, (0.5, 1.0)]), old_costmap=cm) is None
     assert astar.path_blocked(cm, np.array([start, (0.5, 1.0)])) == 0
+
+
+@pytest.mark.parametrize('allow_unknown', [False, True])
+def test_a_slam_sized_map_is_searched_around_its_known_cells_with_the_same_result(allow_unknown):
+    """A room inside a map mostly unknown around it (hector's 512 x 512 grid): A* searches the known cells grown by
+    search_margin_m, and finds the same cells at the same cost as over the whole map."""
+    rng = np.random.default_rng(3)
+    room, _, _ = grid_random(3)
+    grid = np.pad(room, 150, constant_values=-1)
+    params = CostmapParams(robot_radius_m=RADIUS, inflation_radius_m=0.6, cost_scaling_factor=5.0,
+                           allow_unknown=allow_unknown)
+    cm = Costmap(grid, RES, (-7.5, -7.5), params)
+    free = np.argwhere(~cm.lethal[150:-150, 150:-150]) + 150
+    planned = 0
+    for _ in range(12):
+        (ra, ca), (rb, cb) = free[rng.choice(len(free), 2, replace=False)]
+        start, goal = cm.cell_to_world(ca, ra), cm.cell_to_world(cb, rb)
+        try:
+            whole = astar.plan(cm, start, goal, PlannerParams(search_margin_m=-1.0))
+        except PlanningError as err:
+            with pytest.raises(PlanningError, match=err.reason):
+                astar.plan(cm, start, goal)
+            continue
+        windowed = astar.plan(cm, start, goal)
+        assert windowed.cost == pytest.approx(whole.cost, rel=1e-9)
+        assert np.array_equal(windowed.cells, whole.cells)
+        # the shortcuts sample the segments on the view's cell borders, whose origin differs in the last bits
+        assert polyline.path_length(windowed.path) == pytest.approx(polyline.path_length(whole.path), rel=1e-6)
+        assert not cm.lethal[tuple(windowed.cells[:, ::-1].T)].any()
+        planned += 1
+    assert planned >= 8
+    view = cm.search_window([start, goal], 1.0)
+    assert view.width < cm.width / 2 and cm.search_window([start, goal], 1.0) is view, 'one view per window'
+
+
+def test_a_path_that_leaves_the_search_window_is_found_on_the_whole_map():
+    """The only way round the wall passes farther from the known cells than the margin: the window has no path,
+    the whole map has."""
+    known = walled(40, 60)
+    known[0, :] = known[-1, :] = 0           # open ends: beyond them the map is unknown
+    known[:, 30] = 100                       # a wall across the whole known part
+    grid = np.pad(known, 30, constant_values=-1)
+    cm = Costmap(grid, RES, params=CostmapParams(robot_radius_m=RADIUS, inflation_radius_m=0.6,
+                                                 cost_scaling_factor=5.0, allow_unknown=True))
+    start, goal = (1.5 + 0.75, 1.5 + 1.0), (1.5 + 2.25, 1.5 + 1.0)
+    with pytest.raises(PlanningError, match='unreachable'):
+        astar.plan(cm.search_window([start, goal], 0.1), start, goal)
+    result = astar.plan(cm, start, goal, PlannerParams(search_margin_m=0.1))
+    assert result.path[:, 1].max() > 1.5 + 2.0 + RADIUS or result.path[:, 1].min() < 1.5 - RADIUS

@@ -17,6 +17,7 @@ Cells are indexed ``[row, col]`` = ``[y, x]``; cell (col, row) covers
 ``[origin_x + col * res, origin_x + (col + 1) * res)`` in x, like map_server's maps (origin = the lower-left corner
 of cell (0, 0), no rotation).
 """
+import copy
 import dataclasses
 import functools
 import math
@@ -121,7 +122,10 @@ class Costmap:
         cost[self.lethal] = 1.0
         self.cost = cost
         self._components = None
+        self._known_box = None  # (col0, row0, col1, row1) of the known cells, () when none; see search_window
+        self.window_offset = (0, 0)  # (col, row) of cell (0, 0) in the costmap a search_window view was cut from
         self._search_cache = {}
+        self._views = {}  # search_window views by (col0, row0, col1, row1)
         self._cache_lock = threading.Lock()
 
     # Coordinates -------------------------------------------------------------------------------------------------
@@ -183,6 +187,51 @@ class Costmap:
             ok = (ec >= 0) & (er >= 0) & (ec < self.width) & (er < self.height)
             mask[er[ok], ec[ok]] = True
         return mask
+
+    def search_window(self, points, margin_m):
+        """A view (Costmap sharing this one's cells) of the box around every known (not unknown) cell and the
+        (x, y) points, grown by margin_m; None when that box is the whole grid, a point lies outside it (or is not
+        finite) or margin_m < 0. A* searches it instead of a SLAM map mostly unknown around the room.
+
+        >>> grid = np.full((100, 100), -1, np.int8); grid[40:50, 40:60] = 0
+        >>> view = Costmap(grid, 0.1).search_window([(4.5, 4.5)], 0.5)
+        >>> view.origin, (view.width, view.height), bool(view.cost[0, 0] == 1.0)
+        ((3.5, 3.5), (30, 20), True)
+        """
+        if margin_m < 0.0 or not np.isfinite(np.asarray(points, dtype=float)).all():
+            return None
+        cells = np.array([self.world_to_cell(x, y) for x, y in points]).reshape(-1, 2)
+        if not all(self.in_bounds(col, row) for col, row in cells):
+            return None
+        if self._known_box is None:
+            rows, cols = np.any(~self.unknown, axis=1), np.any(~self.unknown, axis=0)
+            self._known_box = ((int(cols.argmax()), int(rows.argmax()),
+                                self.width - 1 - int(cols[::-1].argmax()), self.height - 1 - int(rows[::-1].argmax()))
+                               if rows.any() else ())
+        if self._known_box:
+            cells = np.vstack([cells, np.reshape(self._known_box, (2, 2))])
+        m = int(math.ceil(margin_m / self.resolution))
+        c0, r0 = np.maximum(cells.min(axis=0) - m, 0)
+        c1, r1 = np.minimum(cells.max(axis=0) + m, (self.width - 1, self.height - 1))
+        key = (int(c0), int(r0), int(c1), int(r1))
+        if key == (0, 0, self.width - 1, self.height - 1):
+            return None
+        with self._cache_lock:      # plans whose start and goal lie in the known box share one view and its cache
+            if key not in self._views:
+                self._views[key] = self._view(*key)
+            return self._views[key]
+
+    def _view(self, c0, r0, c1, r1):
+        view = copy.copy(self)
+        window = (slice(r0, r1 + 1), slice(c0, c1 + 1))
+        for name in ('grid', 'unknown', 'keep_out', 'occupied', 'distance', 'lethal', 'cost'):
+            setattr(view, name, getattr(self, name)[window])
+        view.origin = (self.origin[0] + c0 * self.resolution, self.origin[1] + r0 * self.resolution)
+        view.height, view.width = view.grid.shape
+        view._components, view._known_box, view._search_cache, view._views = None, None, {}, {}
+        view._cache_lock = threading.Lock()
+        view.window_offset = (c0, r0)
+        return view
 
     def without_keep_out(self):
         """The same map and parameters without keep-out polygons (self when it has none)."""
