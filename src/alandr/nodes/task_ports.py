@@ -295,7 +295,7 @@ class RosPorts:
             exclude=self.failed_approaches, params=self.node.approach_params, dock_checks=self.p.dock_checks,
             robot=self.node.robot, keep_out=[(t.x, t.y, t.yaw, t.size[0], t.size[1])] if self.p.world_priors else (),
             keep_out_margin_m=self.p.table_margin_m, straight_in=purpose == 'place',
-            obstacles=self._block_keep_out(target_xy, purpose))
+            obstacles=[square for square in [self._block_square(target_xy, purpose)] if square])
         best = choice.approach
         self.over_unknown = choice.over_unknown
         self.last_choice = (tuple(target_xy), purpose)
@@ -306,25 +306,25 @@ class RosPorts:
                       f'{best.pose[2]:.2f}) in {self.p.world_frame} for ({target_xy[0]:.2f}, {target_xy[1]:.2f})')
         return Result(True, '', best.pose)
 
-    def _block_keep_out(self, target_xy, purpose):
-        """[the seen block's square grown by ~block_keep_out_m (world vertices)] when target_xy is a block seen (or
+    def _block_square(self, target_xy, purpose):
+        """The seen block's square grown by ~block_keep_out_m (world vertices) when target_xy is a block seen (or
         given) to pick, else []: it lies below the lidar, and the drive to its approach pose must not push it."""
         if purpose != 'pick' or self.p.block_keep_out_m < 0.0:
             return []
         for xy in (self.node.last_block, self.block_xy):
             if xy is not None and math.hypot(xy[0] - target_xy[0], xy[1] - target_xy[1]) < 1e-6:
                 h = 0.5 * self.world.block.size + self.p.block_keep_out_m
-                return [region_outline(((xy[0] - h, xy[0] + h), (xy[1] - h, xy[1] + h)))]
+                return region_outline(((xy[0] - h, xy[0] + h), (xy[1] - h, xy[1] + h)))
         return []
 
     def drive_to(self, pose, timeout_s):
-        keep_out = self._block_keep_out(*self.last_choice) if self.last_choice else []
-        if keep_out:
-            self.node.set_keep_out(keep_out[0])
+        square = self._block_square(*self.last_choice) if self.last_choice else []
+        if square:
+            self.node.set_keep_out(square)
         try:
             return self._drive_to(pose, timeout_s)
         finally:
-            if keep_out:
+            if square:
                 self.node.set_keep_out([])
 
     def _drive_to(self, pose, timeout_s):
