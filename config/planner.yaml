@@ -29,8 +29,8 @@ docking_heading_step_rad: 0.2617993877991494   # pi/12, candidate approach headi
 # Behaviour
 follow: true                  # send plans for move_base_simple/goal to the follow_path action
 replan: true                  # replan when a map update puts newly occupied cells on the executing path
-replan_brake_m: 1.0           # m: while it replans, the robot stops when the blockage is this close ahead ...
-replan_stop_m: 0.15           # m: ... within this far along the plan (or before the blockage)
+replan_brake_m: 1.0           # m: while it replans, the robot stops when the blockage is this (+ the lead) ahead ...
+replan_stop_m: 0.15           # m: ... within this far along the plan (or before the blockage), where the replan starts
 replan_lead_m: 0.5            # m: farther away, the replan starts this far on (or 1.25 x the last replan's drive)
 publish_costmap: true         # publish the inflated costmap on ~costmap for rviz
 tf_timeout_s: 1.0             # s to wait for a transform

@@ -31,11 +31,10 @@ class PlannerNodeParams:
     robot_frame: str = 'base_link'
     follow: bool = True  # send move_base_simple/goal plans to follow_path
     replan: bool = True  # replan when newly occupied cells block the executing path
-    replan_brake_m: float = 1.0  # ... and while it replans, the robot stops when the blockage is this close ahead:
+    replan_brake_m: float = 1.0  # ... and while it replans, the robot stops when the blockage is this + the lead ahead:
     replan_stop_m: float = 0.15  # within this far along the plan (or before the blockage)
-    replan_lead_m: float = 0.5  # a replan whose blockage lies farther ahead starts this far along the plan (or as far
-    # as the robot drove during the last such replan, x 1.25), but not nearer than replan_brake_m to the blockage; 0: at
-    # the robot
+    replan_lead_m: float = 0.5  # a replan whose blockage lies farther ahead than replan_brake_m + this starts this far
+    # along the plan (or 1.25 x as far as the robot drove during the last such replan); 0: at the robot
     publish_costmap: bool = True
     tf_timeout_s: float = 1.0
 
@@ -200,11 +199,12 @@ class PlannerNode:
             return
         rospy.loginfo('planner_node: the map now blocks the plan at waypoint %d (%.2f, %.2f): replanning', blocked,
                       path[blocked, 0], path[blocked, 1])
-        lead = None
-        if not self.brake(costmap, path, (x, y), blocked) and self.p.replan_lead_m > 0.0:
-            lead = astar.lead_path(path, (x, y), blocked, max(self.p.replan_lead_m, 1.25 * self.replan_drift_m),
-                                   self.p.replan_brake_m)
-            lead = lead if len(lead) >= 2 else None
+        # The replan starts where the robot will be when it arrives: the end of the braking stretch, or the lead's
+        lead_m = max(self.p.replan_lead_m, 1.25 * self.replan_drift_m) if self.p.replan_lead_m > 0.0 else 0.0
+        lead = braked = self.brake(costmap, path, (x, y), blocked, self.p.replan_brake_m + lead_m)
+        if braked is None and lead_m > 0.0:
+            lead = astar.lead_path(path, (x, y), blocked, lead_m, self.p.replan_brake_m)
+        lead = lead if lead is not None and len(lead) >= 2 else None
         result = failure = None
         for start in ((tuple(lead[-1]), (x, y)) if lead is not None else ((x, y),)):
             try:
@@ -229,37 +229,39 @@ class PlannerNode:
             result = continued_plan(lead, result)
             try:
                 now = nav_common.robot_pose(self.buffer, self.p.global_frame, self.p.robot_frame, self.p.tf_timeout_s)
-                self.replan_drift_m = math.hypot(now[0] - x, now[1] - y)
+                drift = math.hypot(now[0] - x, now[1] - y)
             except nav_common.PoseUnavailable:
-                pass
-            rospy.loginfo('planner_node: the replan starts %.2f m along the plan; the robot drove %.2f m meanwhile',
-                          float(polyline.path_length(lead)), self.replan_drift_m)
+                drift = math.nan
+            if braked is None and math.isfinite(drift):
+                self.replan_drift_m = drift     # what the robot drives while a replan is made, when it does not brake
+            rospy.loginfo('planner_node: the replan starts %.2f m along the plan%s; the robot drove %.2f m meanwhile',
+                          float(polyline.path_length(lead)), ' (braked)' if braked is not None else '', drift)
         self.execute(result, active['goal'], active['final_yaw'], costmap, active['docking'], active['owner'],
                      active['params'])
 
-    def brake(self, costmap, path, robot_xy, blocked):
-        """A replan takes a second or more, in which the robot would drive on towards the blockage at full speed
-        and then, the new plan starting where it stood at the check, often turn back: when the blockage lies within
-        ~replan_brake_m ahead, the follower gets the plan cut ~replan_stop_m on (or before the blockage) and brakes
-        to its end along the speed profile, or is stopped when none of it is left (astar.brake_path). Neither goal
-        is the active plan: the callbacks of both (and of the goal they replace) are ignored. True when it braked;
-        otherwise the replan starts ahead of the robot (~replan_lead_m, astar.lead_path)."""
+    def brake(self, costmap, path, robot_xy, blocked, brake_m):
+        """A replan takes a second or more, in which the robot would drive on towards the blockage at full speed:
+        when the blockage lies within brake_m ahead (~replan_brake_m plus the lead, so that a replan that does not
+        brake has all of its lead), the follower gets the plan cut ~replan_stop_m on (or before the blockage) and
+        brakes to its end along the speed profile, or is stopped when none of it is left (astar.brake_path). Neither
+        goal is the active plan: the callbacks of both (and of the goal they replace) are ignored. Returns the cut
+        (empty when stopped at once), or None when it did not brake."""
         if self.follow_client is None:
-            return False
-        cut = astar.brake_path(path, robot_xy, blocked, self.p.replan_brake_m, self.p.replan_stop_m)
+            return None
+        cut = astar.brake_path(path, robot_xy, blocked, brake_m, self.p.replan_stop_m)
         if cut is None:
-            return False
+            return None
         with self.lock:
             self.generation += 1
         rospy.loginfo('planner_node: stopping while replanning (%.2f m of the plan left)',
                       float(polyline.path_length(cut)) if len(cut) else 0.0)
         if len(cut) == 0:
             self.follow_client.cancel_all_goals()
-            return True
+            return cut
         msg = nav_common.path_message(cut, self.p.global_frame, rospy.Time.now())
         self.follow_client.send_goal(FollowPathGoal(path=msg, has_final_yaw=False,
                                                     clearance=path_clearance(costmap, cut)))
-        return True
+        return cut
 
     # Planning ----------------------------------------------------------------------------------------------------
     def plan_from(self, start, goal, costmap, params, use_docking, final_yaw):
