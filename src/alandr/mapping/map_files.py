@@ -103,13 +103,13 @@ class OccupancyMap:
 
     def known_extent(self, margin_m=0.3):
         """(xmin, xmax, ymin, ymax) around the known cells plus margin_m; the whole grid when nothing is known."""
-        rows, cols = np.nonzero(self.data >= 0)
-        if len(rows) == 0:
+        box = known_box(self.data)
+        if box is None:
             return self.extent()
         self._unrotated('known_extent')
         x0, y0 = self.origin[:2]
         r = self.resolution
-        c0, c1, r0, r1 = int(cols.min()), int(cols.max()) + 1, int(rows.min()), int(rows.max()) + 1
+        r0, r1, c0, c1 = box[0], box[1] + 1, box[2], box[3] + 1
         return (x0 + c0 * r - margin_m, x0 + c1 * r + margin_m, y0 + r0 * r - margin_m, y0 + r1 * r + margin_m)
 
     def trinary(self, occupied=65, free=25):
@@ -173,20 +173,35 @@ def save_map(occupancy_map, base, occupied=65, free=25, creator='alandr map_save
     return saved
 
 
+def known_box(grid):
+    """(row0, row1, col0, col1), the first and last rows and columns holding a known cell (>= 0), or None.
+
+    >>> g = np.full((4, 5), -1, np.int8); g[1, 2] = g[2, 3] = 0
+    >>> known_box(g), known_box(np.full((2, 2), -1))
+    ((1, 2, 2, 3), None)
+    """
+    known = np.asarray(grid) >= 0
+    rows, cols = known.any(axis=1), known.any(axis=0)
+    if not rows.any():
+        return None
+    return (int(rows.argmax()), len(rows) - 1 - int(rows[::-1].argmax()),
+            int(cols.argmax()), len(cols) - 1 - int(cols[::-1].argmax()))
+
+
 def crop_to_known(grid, resolution, origin, margin_cells=5):
     """The bounding box of the known cells (>= 0) grown by margin_cells (within the grid), and its origin.
 
     Returns (cropped grid, (x, y, yaw)); a grid without known cells is returned whole. The origin moves along the
     grid's own axes (a rotated origin stays rotated)."""
     a = np.asarray(grid)
-    rows, cols = np.nonzero(a >= 0)
+    box = known_box(a)
     oyaw = float(origin[2]) if len(origin) > 2 else 0.0
-    if len(rows) == 0:
+    if box is None:
         return a, (float(origin[0]), float(origin[1]), oyaw)
-    r0 = max(int(rows.min()) - margin_cells, 0)
-    r1 = min(int(rows.max()) + margin_cells + 1, a.shape[0])
-    c0 = max(int(cols.min()) - margin_cells, 0)
-    c1 = min(int(cols.max()) + margin_cells + 1, a.shape[1])
+    r0 = max(box[0] - margin_cells, 0)
+    r1 = min(box[1] + margin_cells + 1, a.shape[0])
+    c0 = max(box[2] - margin_cells, 0)
+    c1 = min(box[3] + margin_cells + 1, a.shape[1])
     dx, dy = c0 * resolution, r0 * resolution
     c, s = math.cos(oyaw), math.sin(oyaw)
     return a[r0:r1, c0:c1], (float(origin[0]) + c * dx - s * dy, float(origin[1]) + s * dx + c * dy, oyaw)

@@ -27,6 +27,7 @@ from typing import Optional
 import cv2
 import numpy as np
 
+from alandr.mapping.map_files import known_box
 from alandr.robot import load_robot
 
 
@@ -122,7 +123,7 @@ class Costmap:
         cost[self.lethal] = 1.0
         self.cost = cost
         self._components = None
-        self._known_box = None  # (col0, row0, col1, row1) of the known cells, () when none; see search_window
+        self._known_box = None  # ((col0, row0), (col1, row1)) of the known cells, () when none; see search_window
         self.window_offset = (0, 0)  # (col, row) of cell (0, 0) in the costmap a search_window view was cut from
         self._search_cache = {}
         self._views = {}  # search_window views by (col0, row0, col1, row1)
@@ -204,12 +205,10 @@ class Costmap:
         if not all(self.in_bounds(col, row) for col, row in cells):
             return None
         if self._known_box is None:
-            rows, cols = np.any(~self.unknown, axis=1), np.any(~self.unknown, axis=0)
-            self._known_box = ((int(cols.argmax()), int(rows.argmax()),
-                                self.width - 1 - int(cols[::-1].argmax()), self.height - 1 - int(rows[::-1].argmax()))
-                               if rows.any() else ())
+            box = known_box(self.grid)
+            self._known_box = ((box[2], box[0]), (box[3], box[1])) if box is not None else ()
         if self._known_box:
-            cells = np.vstack([cells, np.reshape(self._known_box, (2, 2))])
+            cells = np.vstack([cells, self._known_box])
         m = int(math.ceil(margin_m / self.resolution))
         c0, r0 = np.maximum(cells.min(axis=0) - m, 0)
         c1, r1 = np.minimum(cells.max(axis=0) + m, (self.width - 1, self.height - 1))
