@@ -143,13 +143,13 @@ def test_pd_blend_replaces_only_the_stop_branch_and_slows_near_the_waypoint():
     assert not pd.blending and pd.speed(0.0, 1.0, 0.45) == 0.0
 
 
-def replan_far_ahead(name, lead_m, latency_s=1.3, turn=1.0, ahead_m=2.5, brake=False):
+def replan_far_ahead(name, from_robot=False, lead_m=0.5, latency_s=1.3, turn=1.0, ahead_m=2.5, brake=False):
     """Drive 4 s along a 6 m straight plan; the map then blocks it ahead_m ahead and the replan, which takes
     latency_s, leaves the line at `turn` rad from its start. Without `brake` the robot drives on (the blockage lies
-    beyond planner_node's replan_brake_m) and the replan starts at the robot itself at the check (lead_m = 0) or at
-    the end of astar.lead_path; with it the robot brakes along astar.brake_path's cut, and the replan starts at the
-    robot (lead_m = 0) or at the cut's end. The new plan is continued by the stretch, as planner_node does. Returns
-    the new plan and the poses driven after the switch."""
+    beyond planner_node's replan_brake_m) and the replan starts at the end of astar.lead_path (lead_m); with it the
+    robot brakes along astar.brake_path's cut, and the replan starts at the cut's end. With `from_robot` it starts
+    at the robot itself at the check instead (the old planner_node). The new plan is continued by the stretch, as
+    planner_node does. Returns the new plan and the poses driven after the switch."""
     params = FollowerParams(controller=name)
     old_path = polyline.resample([(0.0, 0.0), (6.0, 0.0)], 0.25)
     old = make_controller(old_path, params=params)
@@ -162,9 +162,11 @@ def replan_far_ahead(name, lead_m, latency_s=1.3, turn=1.0, ahead_m=2.5, brake=F
     if brake:
         cut = astar.brake_path(old_path, check, blocked, 1.0, 0.15)
         old = make_controller(cut, params=params, handover=old.handover())
-        lead = cut if lead_m > 0 else np.array([check])
+        lead = cut
     else:
-        lead = astar.lead_path(old_path, check, blocked, lead_m, 1.0) if lead_m > 0 else np.array([check])
+        lead = astar.lead_path(old_path, check, blocked, lead_m, 1.0)
+    if from_robot:
+        lead = np.array([check])
     start = lead[-1]
     detour = polyline.resample([start, (start[0] + 2.0 * math.cos(turn), start[1] + 2.0 * math.sin(turn))], 0.25)
     plan = continued_plan(lead, (detour, None))[0] if len(lead) >= 2 else detour
@@ -182,22 +184,22 @@ def replan_far_ahead(name, lead_m, latency_s=1.3, turn=1.0, ahead_m=2.5, brake=F
 
 @pytest.mark.parametrize('name', CONTROLLERS)
 def test_a_replan_far_ahead_starts_ahead_of_the_robot_and_is_driven_without_turning_back(name):
-    plan, driven = replan_far_ahead(name, 0.5)
+    plan, driven = replan_far_ahead(name)
     off = max(polyline.distance_to_polyline(plan, p[:2]) for p in driven)
     assert off <= 0.05, f'{name}: {off:.3f} m off the new plan'
     assert np.all(np.diff(driven[:, 0]) > -1e-3), f'{name}: the robot backed or turned back'
     # the old planner_node: the new plan starts where the robot stood at the check, 0.4 m behind it by now
-    plan, driven = replan_far_ahead(name, 0.0)
+    plan, driven = replan_far_ahead(name, from_robot=True)
     off = max(polyline.distance_to_polyline(plan, p[:2]) for p in driven)
     assert off > 0.15 or np.any(np.diff(driven[:, 0]) < -1e-3), f'{name}: only {off:.3f} m off and no turn back'
 
 
 @pytest.mark.parametrize('name', CONTROLLERS)
 def test_a_replan_after_braking_starts_where_the_robot_stops(name):
-    plan, driven = replan_far_ahead(name, 1.0, ahead_m=0.8, brake=True)
+    plan, driven = replan_far_ahead(name, ahead_m=0.8, brake=True)
     off = max(polyline.distance_to_polyline(plan, p[:2]) for p in driven)
     assert off <= 0.05, f'{name}: {off:.3f} m off the new plan'
     assert np.all(np.diff(driven[:, 0]) > -1e-3), f'{name}: the robot backed or turned back'
-    plan, driven = replan_far_ahead(name, 0.0, ahead_m=0.8, brake=True)     # from where it stood at the check
+    plan, driven = replan_far_ahead(name, from_robot=True, ahead_m=0.8, brake=True)
     off = max(polyline.distance_to_polyline(plan, p[:2]) for p in driven)
     assert off > 0.08 or np.any(np.diff(driven[:, 0]) < -1e-3), f'{name}: only {off:.3f} m off and no turn back'

@@ -201,10 +201,12 @@ class PlannerNode:
                       path[blocked, 0], path[blocked, 1])
         # The replan starts where the robot will be when it arrives: the end of the braking stretch, or the lead's
         lead_m = max(self.p.replan_lead_m, 1.25 * self.replan_drift_m) if self.p.replan_lead_m > 0.0 else 0.0
-        lead = braked = self.brake(costmap, path, (x, y), blocked, self.p.replan_brake_m + lead_m)
+        braked = self.brake(costmap, path, (x, y), blocked, self.p.replan_brake_m + lead_m)
+        lead = braked
         if braked is None and lead_m > 0.0:
             lead = astar.lead_path(path, (x, y), blocked, lead_m, self.p.replan_brake_m)
-        lead = lead if lead is not None and len(lead) >= 2 else None
+        if lead is not None and len(lead) < 2:
+            lead = None     # stopped at once, or no lead left: from the robot itself
         result = failure = None
         for start in ((tuple(lead[-1]), (x, y)) if lead is not None else ((x, y),)):
             try:

@@ -289,13 +289,14 @@ class RosPorts:
         self._check()
         grid, resolution, origin, frame = self._grid()
         t = self.world.table
+        square = self._block_square(target_xy, purpose)
         choice = approach_core.choose_on_map(
             self.node.grasp_planner, grid, resolution, origin, frame, target_xy, purpose, self.robot_pose_world(),
             margin_m=self.p.footprint_margin_m, surface_z=t.top if purpose == 'place' else 0.0,
             exclude=self.failed_approaches, params=self.node.approach_params, dock_checks=self.p.dock_checks,
             robot=self.node.robot, keep_out=[(t.x, t.y, t.yaw, t.size[0], t.size[1])] if self.p.world_priors else (),
             keep_out_margin_m=self.p.table_margin_m, straight_in=purpose == 'place',
-            obstacles=[square for square in [self._block_square(target_xy, purpose)] if square])
+            obstacles=[square] if square else [])
         best = choice.approach
         self.over_unknown = choice.over_unknown
         self.last_choice = (tuple(target_xy), purpose)
