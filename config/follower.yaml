@@ -5,7 +5,7 @@
 # Frames and loop
 global_frame: map
 robot_frame: base_link
-control_rate_hz: 20.0         # Hz of (sim) time
+control_rate_hz: 25.0         # Hz of (sim) time; at sim_node's ~clock_rate (25 Hz) every tick is on a /clock message
 log_dir: ''                   # write a tracking CSV per goal here ('' = none)
 tf_timeout_s: 0.5             # s without a robot pose before the goal is aborted
 scan_timeout_s: 1.0           # s without a scan before the safety check stops the robot

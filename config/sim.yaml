@@ -11,9 +11,9 @@ lidar_rate: 10.0            # Hz of sim time
 lidar_noise: 0.01           # m, Gaussian range noise std
 
 # Odometry
-odom_rate: 50.0             # Hz of sim time (/odom, tf odom->base_link, /ground_truth, suction/state)
+odom_rate: 25.0             # Hz of sim time (/odom, tf odom->base_link, /ground_truth, suction/state)
 joint_state_rate: 10.0      # Hz of sim time (/joint_states, so robot_state_publisher's tf of the arm and wheels)
-clock_rate: 50.0            # Hz of sim time (/clock; also sent with every other message)
+clock_rate: 25.0            # Hz of sim time (/clock; also sent with every other message)
 odom_noise: 0.0             # relative std of each wheel angle increment, on top of real wheel slip
 cmd_timeout: 0.5            # s without /cmd_vel before the wheels stop
 

@@ -88,7 +88,7 @@ def test_teleport_or_reset_to_a_bad_pose_is_refused_and_changes_nothing(descript
 
 
 def test_schedules_fall_on_whole_steps():
-    sim = Simulator(WORLD, ROBOT, SimParams(clock_rate=25.0))
+    sim = Simulator(WORLD, ROBOT, SimParams(odom_rate=50.0, clock_rate=25.0))
     scans = odoms = joints = clocks = 0
     for _ in range(int(round(2.0 / sim.dt))):
         sim.step()

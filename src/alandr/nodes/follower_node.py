@@ -32,7 +32,7 @@ from alandr.robot import load_robot
 class FollowerNodeParams:
     global_frame: str = 'map'
     robot_frame: str = 'base_link'
-    control_rate_hz: float = 20.0
+    control_rate_hz: float = 25.0
     log_dir: str = ''
     tf_timeout_s: float = 0.5
     scan_timeout_s: float = 1.0

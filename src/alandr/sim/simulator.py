@@ -48,9 +48,9 @@ class SimParams:
     seed: int = 0
     rate: float = 1.0               # real-time factor to keep; 0 = as fast as possible
     duration: float = 0.0           # s of sim time after which the node exits 0; 0 = forever
-    odom_rate: float = 50.0         # Hz of sim time: /odom, tf, /ground_truth, suction/state
+    odom_rate: float = 25.0         # Hz of sim time: /odom, tf, /ground_truth, suction/state
     joint_state_rate: float = 10.0  # Hz of sim time: /joint_states (robot_state_publisher's tf of the arm)
-    clock_rate: float = 50.0        # Hz of sim time: /clock (also on every step that publishes anything)
+    clock_rate: float = 25.0        # Hz of sim time: /clock (also on every step that publishes anything)
     odom_noise: float = 0.0         # relative std of each wheel angle increment (on top of real slip)
     cmd_timeout: float = 0.5        # s of sim time without /cmd_vel after which the wheels stop
     start_x: Optional[float] = None     # m, world; None = draw from robot_start with the seed
