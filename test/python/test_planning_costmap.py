@@ -107,6 +107,34 @@ def test_thin_or_outside_keep_out_polygons():
         Costmap(grid, 0.05, params=CostmapParams(robot_radius_m=0.0), keep_out=[[(0.0, 0.0), (1.0, 1.0)]])
 
 
+@pytest.mark.parametrize('allow_unknown', [False, True])
+def test_a_room_in_a_mostly_unknown_map_inflates_as_the_whole_grid(allow_unknown):
+    """Only the box of the known and keep-out cells grown by the inflation reach is inflated. A room in a large
+    unknown map (as slam_node's), with a keep-out square in the unknown next to it, has the distances (up to the
+    inflation radius), lethal cells and costs of the same map inflated whole, which two known corner cells force."""
+    rng = np.random.default_rng(4)
+    grid = np.full((250, 260), -1, np.int8)
+    room = grid[100:150, 100:160]                  # x 5 .. 8 m, y 5 .. 7.5 m
+    room[:] = 0
+    room[rng.random(room.shape) < 0.03] = 100
+    room[rng.random(room.shape) < 0.05] = -1
+    room[:, :8] = 0                                # a free strip along the side that faces the keep-out square
+    keep_out = [[(4.37, 6.02), (4.63, 6.02), (4.63, 6.28), (4.37, 6.28)]]   # 0.37 m left of the room
+    p = CostmapParams(robot_radius_m=0.2, inflation_radius_m=0.6, allow_unknown=allow_unknown)
+    cm = Costmap(grid, 0.05, params=p, keep_out=keep_out)
+    whole = grid.copy()
+    whole[0, 0] = whole[-1, -1] = 0
+    ref = Costmap(whole, 0.05, params=p, keep_out=keep_out)
+    assert (ref.cost != Costmap(whole, 0.05, params=p).cost)[100:150, 100:160].any(), \
+        'the keep-out square raises costs in the room'
+    same = np.ones(grid.shape, bool)
+    same[0, 0] = same[-1, -1] = False
+    for name in ('occupied', 'lethal', 'cost'):
+        assert np.array_equal(getattr(cm, name)[same], getattr(ref, name)[same]), name
+    near = ref.distance <= 0.6
+    assert np.array_equal(cm.distance[near], ref.distance[near]) and (cm.distance[~near] > 0.6).all()
+
+
 def test_search_cache_is_only_seen_whole_by_concurrent_searches():
     # planner_node plans (execute) and checks replans (the map callback) on one costmap at once; a cache published
     # before its last entry made the second search fail with KeyError: 'half_diagonal_out' (issue 14).

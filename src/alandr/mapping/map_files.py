@@ -180,8 +180,13 @@ def known_box(grid):
     >>> known_box(g), known_box(np.full((2, 2), -1))
     ((1, 2, 2, 3), None)
     """
-    known = np.asarray(grid) >= 0
-    rows, cols = known.any(axis=1), known.any(axis=0)
+    return mask_box(np.asarray(grid) >= 0)
+
+
+def mask_box(mask):
+    """(row0, row1, col0, col1), the first and last rows and columns of a 2-D boolean mask holding a True, or
+    None."""
+    rows, cols = mask.any(axis=1), mask.any(axis=0)
     if not rows.any():
         return None
     return (int(rows.argmax()), len(rows) - 1 - int(rows[::-1].argmax()),

@@ -7,7 +7,8 @@ Steps (after costmap_2d's static + inflation layers):
    the optional keep-out polygons (whose centre lies inside one, or which its outline crosses) count as occupied,
    so the robot keeps its radius clear of them too (an area the lidar cannot see, e.g. where a small block lies).
 2. Euclidean distance transform (OpenCV ``distanceTransform``, exact L2) from every cell to the nearest occupied
-   cell centre, in metres.
+   cell centre, in metres. Only inside the box of the known and keep-out cells grown by the inflation reach: the
+   cells outside it are unknown and farther than that reach from every obstacle, and keep ``inf``.
 3. Lethal = occupied, or closer to an obstacle than the robot's circumscribed radius (the robot may be in any
    orientation), or unknown unless ``allow_unknown``. Unknown cells are not inflated (as in costmap_2d).
 4. Beyond the radius the cost decays as ``exp(-cost_scaling_factor * (d - radius))`` (costmap_2d's inflation
@@ -27,7 +28,7 @@ from typing import Optional
 import cv2
 import numpy as np
 
-from alandr.mapping.map_files import known_box
+from alandr.mapping.map_files import known_box, mask_box
 from alandr.robot import load_robot
 
 
@@ -109,25 +110,38 @@ class Costmap:
         for poly in self.keep_out_polygons:
             self.keep_out |= self.polygon_cells(poly)
         self.occupied = (self.grid >= int(p.occupied_threshold)) | self.keep_out
-        not_occupied = (~self.occupied).astype(np.uint8)
-        if self.occupied.any():
-            self.distance = cv2.distanceTransform(not_occupied, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(
-                np.float64) * self.resolution
-        else:
-            self.distance = np.full(self.grid.shape, np.inf)
-        self.lethal = self.occupied | (self.distance <= self.robot_radius)
-        if not p.allow_unknown:
-            self.lethal |= self.unknown
-        cost = np.exp(-p.cost_scaling_factor * np.maximum(self.distance - self.robot_radius, 0.0))
-        cost[self.distance > p.inflation_radius_m] = 0.0
-        cost[self.lethal] = 1.0
-        self.cost = cost
+        self.distance = np.full(self.grid.shape, np.inf)
+        self.lethal = self.unknown.copy() if not p.allow_unknown else np.zeros(self.grid.shape, bool)
+        self.cost = np.zeros(self.grid.shape)
+        self._inflate()
+        self.cost[self.lethal] = 1.0
         self._components = None
         self._known_box = None  # ((col0, row0), (col1, row1)) of the known cells, () when none; see search_window
         self.window_offset = (0, 0)  # (col, row) of cell (0, 0) in the costmap a search_window view was cut from
         self._search_cache = {}
         self._views = {}  # search_window views by (col0, row0, col1, row1)
         self._cache_lock = threading.Lock()
+
+    def _inflate(self):
+        """Steps 2-4 inside the box of the known and keep-out cells grown by the inflation reach and a cell. Every
+        occupied cell lies in it, so a cell outside it is unknown and farther than that reach from all of them: no
+        inflation, and no distance to compute (a SLAM map is mostly unknown: around scene1 the box is a tenth of
+        slam_node's 512 x 512 cells)."""
+        box = mask_box(~self.unknown | self.keep_out)
+        if box is None:
+            return
+        p = self.params
+        grow = int(math.ceil(max(p.inflation_radius_m, self.robot_radius) / self.resolution)) + 1
+        box = (slice(max(box[0] - grow, 0), box[1] + grow + 1), slice(max(box[2] - grow, 0), box[3] + grow + 1))
+        occupied = self.occupied[box]
+        if occupied.any():
+            self.distance[box] = cv2.distanceTransform((~occupied).astype(np.uint8), cv2.DIST_L2,
+                                                       cv2.DIST_MASK_PRECISE).astype(np.float64) * self.resolution
+        distance = self.distance[box]
+        self.lethal[box] |= occupied | (distance <= self.robot_radius)
+        cost = np.exp(-p.cost_scaling_factor * np.maximum(distance - self.robot_radius, 0.0))
+        cost[distance > p.inflation_radius_m] = 0.0
+        self.cost[box] = cost
 
     # Coordinates -------------------------------------------------------------------------------------------------
     def world_to_cell(self, x, y):
@@ -154,7 +168,8 @@ class Costmap:
         return not self.in_bounds(col, row) or bool(self.lethal[row, col])
 
     def clearance_world(self, x, y):
-        """Distance (m) from (x, y)'s cell centre to the nearest occupied cell centre (0 outside the grid)."""
+        """Distance (m) from (x, y)'s cell centre to the nearest occupied cell centre (0 outside the grid; inf in
+        unknown space beyond the inflation reach)."""
         col, row = self.world_to_cell(x, y)
         if not self.in_bounds(col, row):
             return 0.0
