@@ -36,7 +36,7 @@ CAMERA_FRAME = 'camera_optical_frame'
 def _direct_publisher(topic, msg_class):
     """A rospy publisher without a send queue (queue_size=None): publish() writes to each subscriber's socket
     itself. A queued publisher hands every message to one thread per subscriber and yields to it, which made up
-    half of sim_node's CPU (ten /clock subscribers at 50 Hz of sim time times the real-time factor, seven on /tf).
+    half of sim_node's CPU (ten /clock subscribers at ~clock_rate times the real-time factor, seven on /tf).
     Only for tiny messages with many subscribers (/clock, sim_node's /tf, suction/state): a subscriber that stops
     reading then blocks the loop only once its socket buffer is full, tens of minutes of sim time later. The
     larger messages keep their queues."""

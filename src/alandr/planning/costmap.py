@@ -123,10 +123,9 @@ class Costmap:
         self._cache_lock = threading.Lock()
 
     def _inflate(self):
-        """Steps 2-4 inside the box of the known and keep-out cells grown by the inflation reach and a cell. Every
-        occupied cell lies in it, so a cell outside it is unknown and farther than that reach from all of them: no
-        inflation, and no distance to compute (a SLAM map is mostly unknown: around scene1 the box is a tenth of
-        slam_node's 512 x 512 cells)."""
+        """Steps 2-4 inside the box of the known and keep-out cells grown by the inflation reach and a cell, which
+        holds every occupied cell (a SLAM map is mostly unknown: round scene1 the box is a tenth of slam_node's
+        512 x 512 cells)."""
         box = mask_box(~self.unknown | self.keep_out)
         if box is None:
             return
