@@ -199,7 +199,7 @@ class PlannerNode:
             return
         rospy.loginfo('planner_node: the map now blocks the plan at waypoint %d (%.2f, %.2f): replanning', blocked,
                       path[blocked, 0], path[blocked, 1])
-        # The replan starts where the robot will be when it arrives: the end of the braking stretch, or the lead's
+        # The replan starts where the robot will be when it arrives: the braking stretch's end, or the lead's end
         lead_m = max(self.p.replan_lead_m, 1.25 * self.replan_drift_m) if self.p.replan_lead_m > 0.0 else 0.0
         braked = self.brake(costmap, path, (x, y), blocked, self.p.replan_brake_m + lead_m)
         lead = braked
