@@ -240,6 +240,10 @@ void LocalizerNode::scanReceived(const sensor_msgs::LaserScanConstPtr& msg)
             stale_warn_.suppressedBefore());
       }
       return;
+    case ScanOrder::BEFORE_RESTART:
+      ROS_INFO("localizer: scan on %s stamped %.3f s was taken before the initial pose arrived (%.3f s): dropped",
+               scan_sub_->getTopic().c_str(), msg->header.stamp.toSec(), scan_clock_.restartStamp().toSec());
+      return;
     case ScanOrder::CLOCK_WENT_BACK:
       ROS_WARN("localizer: the clock went back to %.3f s (a looping bag?): clearing the tf buffer", now.toSec());
       tf_buffer_.clear();
@@ -361,6 +365,7 @@ void LocalizerNode::initialPoseReceived(const geometry_msgs::PoseWithCovarianceS
   ROS_INFO("localizer: initial pose (%.3f, %.3f, %.3f)", pose.x, pose.y, pose.theta);
   initial_pose_ = pose;
   initial_cov_ = cov;
+  scan_clock_.restart(ros::Time::now());  // a scan still in flight shows the robot before this pose
   if (localizer_)
   {
     localizer_->setInitialPose(pose, cov);

@@ -212,7 +212,14 @@ void SlamNode::scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan)
 
 bool SlamNode::isStale(const ros::Time& stamp, const ros::Time& now, double wall)
 {
-  if (scan_clock_.classify(stamp, now) != ScanOrder::STALE)
+  const ScanOrder order = scan_clock_.classify(stamp, now);
+  if (order == ScanOrder::BEFORE_RESTART)
+  {
+    ROS_INFO_STREAM("slam_node: scan at " << stamp << " was taken before the restart at " << scan_clock_.restartStamp()
+                                          << ": dropped");
+    return true;
+  }
+  if (order != ScanOrder::STALE)
   {
     return false;
   }
@@ -468,6 +475,7 @@ void SlamNode::restartAt(const Pose2D& pose, const std::string& why)
     std::lock_guard<std::mutex> lock(mutex_);
     slam_->reset(pose);
   }
+  scan_clock_.restart(ros::Time::now());
   have_map_ = false;
   ROS_INFO_STREAM("slam_node: " << why << ": map cleared, restarting at (" << pose.x << ", " << pose.y << ", "
                                 << pose.theta << ") in " << node_params_.map_frame);

@@ -8,8 +8,10 @@ ceil(withhold_s / 5) + 1 tf warnings (throttled to one per 5 s; ~10 scans per se
 base_link -> laser, map -> odom (~map_odom) and odom -> base_link (~odom_base, stamped like the scans) appear: within
 ~timeout s the node must publish /slam_out_pose, the first one at map -> base_link from tf (use_tf_pose_start_estimate,
 1 mm / 0.1 deg) and later ones within 5 cm / 2 deg of it (the robot stands still), and /dynamic_map must hold a map
-with occupied cells. Last, restart_mapping_with_new_pose (alandr/ResetMapping) refuses a zero quaternion and
-restarts at a given pose (later poses within 5 cm / 2 deg of it).
+with occupied cells. Then restart_mapping_with_new_pose (alandr/ResetMapping) refuses a zero quaternion and
+restarts at a given pose (later poses within 5 cm / 2 deg of it). Last, /initialpose restarts at another pose, and a
+scan stamped before it arrived (as one still waiting for tf after a simulator reset) is dropped: no pose with its
+stamp, slam_node says so, and the scans after it keep the pose within 5 cm / 2 deg of the initial pose.
 """
 import math
 import sys
@@ -21,7 +23,7 @@ import rospy
 import rostest
 import tf2_ros
 from alandr.srv import ResetMapping
-from geometry_msgs.msg import Pose, PoseStamped, TransformStamped
+from geometry_msgs.msg import Pose, PoseStamped, PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.srv import GetMap
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import LaserScan
@@ -67,8 +69,9 @@ def transform(parent, child, pose, stamp):
 class SlamTfWait(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.poses = []
+        self.poses, self.pose_stamps = [], []
         self.tf_warnings = []
+        self.infos = []
         self.map_odom = rospy.get_param('~map_odom', [1.0, -0.5, 0.4])
         self.odom_base = rospy.get_param('~odom_base', [0.3, 0.2, -0.1])
         self.withhold_s = rospy.get_param('~withhold_s', 6.0)
@@ -87,14 +90,18 @@ class SlamTfWait(unittest.TestCase):
     def on_pose(self, msg):
         with self.lock:
             self.poses.append((msg.pose.position.x, msg.pose.position.y, yaw_of(msg.pose.orientation)))
+            self.pose_stamps.append(msg.header.stamp)
 
     def on_log(self, msg):
+        if msg.name.endswith('slam_node') and msg.level == Log.INFO:
+            with self.lock:
+                self.infos.append(msg.msg)
         if msg.name.endswith('slam_node') and msg.level == Log.WARN and 'tf' in msg.msg and 'odom frame' not in msg.msg:
             with self.lock:
                 self.tf_warnings.append(msg.msg)
 
-    def send_scan(self):
-        stamp = rospy.Time.now()
+    def send_scan(self, stamp=None):
+        stamp = stamp or rospy.Time.now()
         if self.publish_tf:
             self.tf_pub.sendTransform(transform('odom', 'base_link', self.odom_base, stamp))
         s = LaserScan()
@@ -165,6 +172,39 @@ class SlamTfWait(unittest.TestCase):
             last = self.poses[-1]
         self.assertLess(math.hypot(last[0] - want[0], last[1] - want[1]), 0.05, f'pose after restart: {last}')
         self.assertLess(abs(math.remainder(last[2] - want[2], 2 * math.pi)), math.radians(2.0))
+
+        # /initialpose: the scan stamped before it arrived shows the robot before the restart and is dropped.
+        early = rospy.Time.now()
+        self.tf_pub.sendTransform(transform('odom', 'base_link', self.odom_base, early))
+        time.sleep(0.2)
+        want = (-1.0, 0.5, -0.3)
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id, msg.header.stamp = 'map', rospy.Time.now()
+        msg.pose.pose.position.x, msg.pose.pose.position.y = want[0], want[1]
+        msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(want[2] / 2.0), math.cos(want[2] / 2.0)
+        rospy.Publisher('initialpose', PoseWithCovarianceStamped, queue_size=1, latch=True).publish(msg)
+        self.wait_until(lambda: any('initialpose received' in m for m in self.infos), 'slam_node taking initialpose')
+        self.send_scan(early)
+        self.wait_until(lambda: early in self.pose_stamps or any('before the restart' in m for m in self.infos),
+                        'slam_node dropping or using the early scan')
+        with self.lock:
+            n0 = len(self.poses)
+        self.wait_for(lambda: len(self.poses) >= n0 + 10, '10 poses after initialpose', self.timeout)
+        with self.lock:
+            last, stamps = self.poses[-1], list(self.pose_stamps)
+        self.assertFalse(early in stamps, 'slam_node used a scan stamped before the initial pose arrived')
+        self.assertLess(math.hypot(last[0] - want[0], last[1] - want[1]), 0.05, f'pose after initialpose: {last}')
+        self.assertLess(abs(math.remainder(last[2] - want[2], 2 * math.pi)), math.radians(2.0))
+
+    def wait_until(self, condition, what):
+        """Like wait_for, without sending scans."""
+        deadline = time.time() + self.timeout
+        while time.time() < deadline and not rospy.is_shutdown():
+            with self.lock:
+                if condition():
+                    return
+            time.sleep(0.05)
+        raise AssertionError(f'timed out after {self.timeout} s waiting for {what}')
 
 
 if __name__ == '__main__':

@@ -67,7 +67,8 @@ private:
   void readParams(ros::NodeHandle& pnh);
   void scanCallback(const sensor_msgs::LaserScan::ConstPtr& scan);
   // The steps of scanCallback, in its order; each one that drops the scan says why in a throttled warning.
-  /// True (drop the scan) when it is not newer than the last one taken and the clock did not go back.
+  /// True (drop the scan) when it is not newer than the last one taken, or than the last restart (a view from before
+  /// it), and the clock did not go back.
   bool isStale(const ros::Time& stamp, const ros::Time& now, double wall);
   /// The laser frame in base_frame at the scan stamp; false (drop the scan) when tf has none or its z lies outside
   /// [laser_z_min_value, laser_z_max_value].
