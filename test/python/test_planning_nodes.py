@@ -114,6 +114,32 @@ def test_a_start_inside_the_keep_out_area_plans_without_it():
         plan_keeping_out(lambda c: astar.plan(c, (0.3, 0.3), (1.5, 0.3)), cm)
 
 
+def test_the_follower_takes_a_goal_that_preempts_its_goal_at_once():
+    from alandr.nodes.follower_node import serve_goals
+
+    class Server:
+        """SimpleActionServer's goal queue: a goal sent while one runs waits until accepted."""
+        def __init__(self):
+            self.waiting = []
+
+        def is_new_goal_available(self):
+            return bool(self.waiting)
+
+        def accept_new_goal(self):
+            return self.waiting.pop(0)
+
+    server, ran = Server(), []
+
+    def run(goal):          # the first goal is preempted by 'replan', which is preempted by 'brake'
+        ran.append(goal)
+        server.waiting.extend({'first': ['replan'], 'replan': ['brake']}.get(goal, []))
+
+    serve_goals(server, 'first', run)
+    assert ran == ['first', 'replan', 'brake'] and not server.waiting
+    serve_goals(server, 'alone', run)
+    assert ran[-1] == 'alone' and len(ran) == 4
+
+
 def goal_client(monkeypatch, action_client):
     """A GoalClient on a stand-in ActionClient (no master); the stock callbacks record what reaches them."""
     import threading

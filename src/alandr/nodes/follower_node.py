@@ -140,6 +140,9 @@ class FollowerNode:
 
     # Action ------------------------------------------------------------------------------------------------------
     def execute(self, goal):
+        serve_goals(self.server, goal, self.follow)
+
+    def follow(self, goal):
         self.runs += 1
         handover, self.handover = self.handover, None
         log = TrackingLog(np.zeros((1, 2)))
@@ -211,6 +214,15 @@ class FollowerNode:
                 return self.finish(log, False, failure + (f'; blocked by {blocked_reason}' if blocked_reason else ''))
             rate.sleep()
         self.stop()
+
+
+def serve_goals(server, goal, run):
+    """run(goal), then at once each goal that preempted it (a replan's plan). SimpleActionServer's loop would take
+    the next goal only after a wait of 0.1 s of wall time (0.8 s of sim time at rate 8), in which the robot drives
+    on with the last command. run gives each goal its terminal state."""
+    while goal is not None:
+        run(goal)
+        goal = server.accept_new_goal() if server.is_new_goal_available() else None
 
 
 def main():
