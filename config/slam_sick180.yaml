@@ -60,6 +60,7 @@ loop_max_chi2: 16.0
 local_sigma_m: 0.02               # m
 local_sigma_rad: 0.005            # rad
 optimize_every: 20                # graph nodes between optimisations
+map_compose_tolerance_cells: 0.25 # /map moves a finished submap when it is this far off its optimised pose
 
 # Timing
 map_pub_period: 2.0               # s

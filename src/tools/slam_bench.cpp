@@ -2,20 +2,22 @@
 // slam_bench: runs the SLAM core on every scan of a CARMEN log or a bag as fast as it can (no ROS master, no
 // real-time playback), seeded by the odometry exactly as slam_node is, and prints one JSON object on its last line.
 //
-//   slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR]
+//   slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR] [--map-every N]
 //
 // It runs GraphSlam (include/alandr/slam/graph_slam.h): with submap_scans 0 (the default) that is the Hector-style
 // front end alone; with submaps the back end closes loops in the same thread and is waited for at the end.
-// JSON: scans, ms_per_scan_mean, ms_per_scan_p99 (the front end: filter + matching + map update, CPU time of the one
-// thread, the back end's share taken out), ate_rmse_m (final trajectory, after rigid 2-D alignment to the reference),
-// ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m, rpe_trans_mean_m, rpe_rot_mean_deg (pose
-// pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes, loop_searches, loop_closures,
-// rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total (getrusage: every thread, reading
-// excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the reader skipped,
-// include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets trajectory.csv
-// (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order) and map.png (the submaps
-// composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up). The
-// reference is a CARMEN log's corrected poses, or /ground_truth in a bag.
+// JSON: scans, ms_per_scan_mean, ms_per_scan_median, ms_per_scan_p99, ms_per_scan_max (the front end: filter +
+// matching + map update, CPU time of the one thread, the back end's share taken out), ate_rmse_m (final trajectory,
+// after rigid 2-D alignment to the reference), ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m,
+// rpe_trans_mean_m, rpe_rot_mean_deg (pose pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes,
+// loop_searches, loop_closures, rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total
+// (getrusage: every thread, reading excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines
+// the reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets
+// trajectory.csv (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order) and map.png
+// (the submaps composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up).
+// The reference is a CARMEN log's corrected poses, or /ground_truth in a bag. --map-every N composes the map (as
+// slam_node does for /map) after every N-th scan, outside the front end's time, and adds map_compositions,
+// map_placements (GraphSlamStats) and map_compose_ms_mean / _max / _last (thread CPU per composition).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -23,6 +25,7 @@
 #include <cstdio>
 #include <iostream>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
 #include <sys/resource.h>
 #include <string>
@@ -53,7 +56,8 @@ using slam::LoggedScan;
 int usage(const char* msg)
 {
   std::cerr << "slam_bench: " << msg
-            << "\nusage: slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR]" << std::endl;
+            << "\nusage: slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR] [--map-every N]"
+            << std::endl;
   return 2;
 }
 
@@ -151,7 +155,7 @@ std::string jsonNumber(double v)
 
 int main(int argc, char** argv)
 {
-  std::string carmen, bag, param_file, out_dir;
+  std::string carmen, bag, param_file, out_dir, map_every_arg;
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -173,6 +177,8 @@ int main(int argc, char** argv)
       ok = next(param_file);
     else if (a == "--out")
       ok = next(out_dir);
+    else if (a == "--map-every")
+      ok = next(map_every_arg);
     else if (a == "-h" || a == "--help")
       return usage("help");
     else
@@ -185,6 +191,22 @@ int main(int argc, char** argv)
   if (carmen.empty() == bag.empty())
   {
     return usage("give exactly one of --carmen FILE or --bag FILE");
+  }
+  int map_every = 0;
+  if (!map_every_arg.empty())
+  {
+    size_t used = 0;
+    try
+    {
+      map_every = std::stoi(map_every_arg, &used);
+    }
+    catch (const std::exception&)
+    {
+    }
+    if (used != map_every_arg.size() || map_every <= 0)
+    {
+      return usage(("--map-every takes a positive number of scans, not '" + map_every_arg + "'").c_str());
+    }
   }
   try
   {
@@ -229,7 +251,9 @@ int main(int argc, char** argv)
     slam::GraphSlam s(params);
     const slam::ScanFilterParams fp = slam::scanFilterParams(params);
     std::vector<Pose2D> online, ref;
-    std::vector<double> ms;
+    std::vector<double> ms, compose_ms;
+    alandr::grid::MapLimits map_limits;
+    std::vector<float> map_logodds;
     online.reserve(scans.size());
     int rejected = 0, skipped = 0, resets = 0, grown = 0, updates = 0;
     bool all_ref = true;
@@ -260,6 +284,12 @@ int main(int argc, char** argv)
       resets += r.status == slam::UpdateStatus::RESET_TIME_JUMP;
       grown += r.extent.grown;
       updates += r.map_updated;
+      if (map_every > 0 && ms.size() % static_cast<size_t>(map_every) == 0)
+      {
+        const double c0 = alandr::tools::threadCpuSeconds();
+        s.composeMap(map_limits, map_logodds);
+        compose_ms.push_back(1e3 * (alandr::tools::threadCpuSeconds() - c0));
+      }
     }
     s.finish();
     const double cpu_ms_total = 1e3 * (processCpuSeconds() - cpu0);
@@ -267,8 +297,8 @@ int main(int argc, char** argv)
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
     const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
-    const double p99 =
-        sorted[std::min(sorted.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(sorted.size())))];
+    auto quantile = [&sorted](double q)
+    { return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * static_cast<double>(sorted.size())))]; };
     alandr::eval::TrajectoryErrors m, m_online;
     if (all_ref)
     {
@@ -287,8 +317,21 @@ int main(int argc, char** argv)
       writeMapPng(s, out_dir + "/map.png");
     }
     const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::ostringstream compose_json;
+    if (map_every > 0)
+    {
+      const double n = static_cast<double>(std::max<size_t>(compose_ms.size(), 1));
+      compose_json << ", \"map_compositions\": " << compose_ms.size() << ", \"map_placements\": " << g.map_placements
+                   << ", \"map_compose_ms_mean\": "
+                   << jsonNumber(std::accumulate(compose_ms.begin(), compose_ms.end(), 0.0) / n)
+                   << ", \"map_compose_ms_max\": "
+                   << jsonNumber(compose_ms.empty() ? 0.0 : *std::max_element(compose_ms.begin(), compose_ms.end()))
+                   << ", \"map_compose_ms_last\": " << jsonNumber(compose_ms.empty() ? 0.0 : compose_ms.back());
+    }
     std::cout << "{\"scans\": " << scans.size() << ", \"ms_per_scan_mean\": " << jsonNumber(mean)
-              << ", \"ms_per_scan_p99\": " << jsonNumber(p99)
+              << ", \"ms_per_scan_median\": " << jsonNumber(quantile(0.5))
+              << ", \"ms_per_scan_p99\": " << jsonNumber(quantile(0.99))
+              << ", \"ms_per_scan_max\": " << jsonNumber(sorted.back())
               << ", \"ate_rmse_m\": " << jsonNumber(all_ref ? m.ate_rmse_m : nan)
               << ", \"ate_online_rmse_m\": " << jsonNumber(all_ref ? m_online.ate_rmse_m : nan)
               << ", \"ate_unaligned_m\": " << jsonNumber(all_ref ? m.ate_unaligned_rmse_m : nan)
@@ -304,7 +347,7 @@ int main(int argc, char** argv)
               << ", \"rejected_closures\": " << g.rejected_closures << ", \"optimisations\": " << g.optimisations
               << ", \"backend_cpu_ms_total\": " << jsonNumber(g.backend_cpu_ms_total)
               << ", \"cpu_ms_per_scan_total\": " << jsonNumber(cpu_ms_total / static_cast<double>(scans.size()))
-              << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
+              << compose_json.str() << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
   }
   catch (const std::exception& e)
   {

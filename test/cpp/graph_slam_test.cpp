@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // GraphSlam: a lap of a ring corridor with a wheel slip where the lidar cannot see it, so the front end alone comes
 // back 1.6 m off the start; loop closure brings it back, inside update() and in the background. Also: no
-// submaps = the front end alone (same poses, no graph work), the composed map, a reset on a time jump.
+// submaps = the front end alone (same poses, no graph work), the composed map (kept summed between calls: the same
+// as composed at once), a reset on a time jump.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -211,6 +212,95 @@ TEST(GraphSlam, WithoutSubmapsItIsTheFrontEndAlone)
     }
   }
   EXPECT_EQ(differ, 0);
+}
+
+namespace
+{
+struct Composed
+{
+  alandr::grid::MapLimits limits;
+  std::vector<float> logodds;
+  alandr::slam::GraphSlamStats stats;
+};
+
+/// The lap, the map composed after every 'every'-th scan (0: never) and once more after finish().
+Composed composeAlong(const SlamParams& p, const Drive& d, size_t every)
+{
+  GraphSlam slam(p);
+  Composed c;
+  for (size_t i = 0; i < d.truth.size(); ++i)
+  {
+    slam.update(ringScan(d, i, 0.1 * static_cast<double>(i)));
+    if (every > 0 && (i + 1) % every == 0)
+    {
+      slam.composeMap(c.limits, c.logodds);
+    }
+  }
+  slam.finish();
+  slam.composeMap(c.limits, c.logodds);
+  c.stats = slam.stats();
+  return c;
+}
+
+int sign(float v)
+{
+  return (v > 0.0f) - (v < 0.0f);
+}
+
+/// Cells whose state (unknown 0, free < 0, occupied > 0) differs; values must agree within 1e-4 where it does not.
+int differingCells(const Composed& a, const Composed& b)
+{
+  EXPECT_EQ(a.limits.sizeX(), b.limits.sizeX());
+  EXPECT_EQ(a.limits.sizeY(), b.limits.sizeY());
+  EXPECT_NEAR((a.limits.origin() - b.limits.origin()).norm(), 0.0, 1e-9);
+  int differ = 0;
+  for (size_t i = 0; i < std::min(a.logodds.size(), b.logodds.size()); ++i)
+  {
+    differ += sign(a.logodds[i]) != sign(b.logodds[i]);
+  }
+  return differ;
+}
+}  // namespace
+
+TEST(GraphSlam, TheMapKeptSummedAlongTheRunIsTheMapComposedAtTheEnd)
+{
+  // Composed after every 10th scan, the finished submaps are summed in as they finish and moved when a closure moves
+  // them; composed only after finish(), each is summed in once at its final pose. With no tolerance the two agree.
+  const Drive d = lap(4.0);
+  SlamParams exact = ringParams();
+  exact.map_compose_tolerance_cells = 0.0;
+  const Composed along = composeAlong(exact, d, 10);
+  const Composed at_end = composeAlong(exact, d, 0);
+  ASSERT_GT(along.stats.loop_closures, 0) << "a closure must move the finished submaps for the test to mean anything";
+  EXPECT_EQ(at_end.stats.map_placements, at_end.stats.submaps - 2) << "all but the two active ones, once each";
+  EXPECT_GT(along.stats.map_placements, at_end.stats.map_placements) << "closures moved some";
+  EXPECT_EQ(differingCells(along, at_end), 0);
+  for (size_t i = 0; i < along.logodds.size(); ++i)
+  {
+    ASSERT_NEAR(along.logodds[i], at_end.logodds[i], 1e-4) << "cell " << i;
+  }
+  // With the default tolerance (a quarter of a cell) fewer moves, and the map hardly differs.
+  const Composed tolerant = composeAlong(ringParams(), d, 10);
+  EXPECT_LT(tolerant.stats.map_placements, along.stats.map_placements);
+  EXPECT_LT(differingCells(tolerant, at_end), static_cast<int>(0.002 * static_cast<double>(at_end.logodds.size())));
+}
+
+TEST(GraphSlam, ComposingAgainWithoutChangesMovesNothing)
+{
+  const Drive d = lap(0.0);
+  GraphSlam slam(ringParams());
+  for (size_t i = 0; i < 300; ++i)
+  {
+    slam.update(ringScan(d, i, 0.1 * static_cast<double>(i)));
+  }
+  alandr::grid::MapLimits a, b;
+  std::vector<float> la, lb;
+  slam.composeMap(a, la);
+  const int placements = slam.stats().map_placements;
+  EXPECT_GT(placements, 0);
+  slam.composeMap(b, lb);
+  EXPECT_EQ(slam.stats().map_placements, placements);
+  EXPECT_EQ(la, lb);
 }
 
 TEST(GraphSlam, ATimeJumpKeepsThePosesSoFarAndStartsAgain)

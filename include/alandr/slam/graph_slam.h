@@ -19,11 +19,14 @@
 #define ALANDR_SLAM_GRAPH_SLAM_H
 
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "alandr/slam/correlative_matcher.h"
 #include "alandr/slam/hector_slam.h"
@@ -42,6 +45,7 @@ struct GraphSlamStats
   int loop_closures = 0;      ///< closures accepted into the graph
   int rejected_closures = 0;  ///< closures whose residual after the last optimisation exceeds loop_max_chi2
   int optimisations = 0;
+  int map_placements = 0;             ///< finished submaps summed into the composed map, or moved in it (composeMap)
   double backend_cpu_ms_total = 0.0;  ///< matcher set-up, search and optimisation: CPU time of the thread doing them
 };
 
@@ -89,6 +93,9 @@ public:
   }
   /// Occupancy of every submap at its optimised pose, composed on one grid of the finest resolution: per cell the
   /// sum of the submaps' log-odds (cells unknown to every submap stay 0). Limits: the union of the submaps' extents.
+  /// The finished submaps are kept summed between calls, each at the pose it had when summed, and moved only when
+  /// that pose is more than map_compose_tolerance_cells off its optimised one at some point of the submap. So a call
+  /// costs the active submaps, the finished ones that moved, and a copy of the map, not a pass over every submap.
   void composeMap(grid::MapLimits& limits, std::vector<float>& logodds) const;
 
 private:
@@ -119,8 +126,22 @@ private:
     std::vector<Eigen::Vector2d> points;  ///< the node's scan (SEARCH)
   };
 
+  /// The finished submaps summed (composeMap), on the submaps' cell lattice, with room to grow.
+  struct ComposedMap
+  {
+    grid::MapLimits limits;
+    std::vector<double> sum;        ///< log-odds per cell
+    std::vector<uint16_t> known;    ///< finished submaps with a non-zero cell there (0: unknown to all, sum 0)
+    std::vector<char> placed;       ///< per submap id: summed in
+    std::vector<Pose2D> placed_at;  ///< ... with this SLAM frame -> map transform
+    std::vector<Eigen::AlignedBox2d> known_region;  ///< ... its cells that scans reached (SLAM frame)
+    int placements = 0;                             ///< GraphSlamStats::map_placements
+  };
+
   // Called with mutex_ held.
   Pose2D mapPose(const ScanPose& s) const;
+  /// Grows composed_ to cover 'box' (map frame), then sums in or moves the finished submaps below 'first_active'.
+  void updateComposed(int first_active, const std::vector<Pose2D>& to_map, const Eigen::AlignedBox2d& box) const;
   void clearGraph();
   /// True when one of the submap's scans was taken within loop_search_distance_m of 'at' (map frame, optimised).
   bool passedNear(const SubmapEntry& e, const Pose2D& at) const;
@@ -157,6 +178,7 @@ private:
   std::vector<size_t> closure_edges_;     ///< graph edge index of every closure
   std::vector<size_t> pending_closures_;  ///< ... of those not yet optimised
   GraphSlamStats stats_;
+  mutable ComposedMap composed_;
   // The background thread.
   bool background_ = false;
   std::condition_variable cv_;

@@ -92,7 +92,9 @@ struct SlamParams
   double local_sigma_m = 0.02;     ///< standard deviation of the front end's edges (translation)
   double local_sigma_rad = 0.005;  ///< ... (rotation)
   int optimize_every = 20;         ///< graph nodes between optimisations (0: only at finish)
-  Pose2D initial_pose;             ///< start pose of base_link in the map (x, y, yaw); map = world if known
+  /// composeMap moves a finished submap only when some point of it is this many cells off its optimised pose
+  double map_compose_tolerance_cells = 0.25;
+  Pose2D initial_pose;  ///< start pose of base_link in the map (x, y, yaw); map = world if known
 
   /// Throws std::invalid_argument naming the parameter and value when a value is unusable.
   void validate() const;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -107,6 +108,9 @@ void GraphSlam::clearGraph()
   node_local_.clear();
   closure_edges_.clear();
   pending_closures_.clear();
+  const int placements = composed_.placements;
+  composed_ = ComposedMap();
+  composed_.placements = placements;
   last_scan_node_ = -1;
   optimised_ = false;
   nodes_since_search_ = 0;
@@ -416,7 +420,9 @@ void GraphSlam::finish()
 GraphSlamStats GraphSlam::stats() const
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  return stats_;
+  GraphSlamStats s = stats_;
+  s.map_placements = composed_.placements;
+  return s;
 }
 
 Pose2D GraphSlam::mapPose(const ScanPose& s) const
@@ -436,6 +442,219 @@ std::vector<Pose2D> GraphSlam::trajectory() const
   return poses;
 }
 
+namespace
+{
+/// The whole of grid limits 'l', as a box in its own (SLAM-frame) coordinates.
+Eigen::AlignedBox2d gridBox(const grid::MapLimits& l)
+{
+  return Eigen::AlignedBox2d(l.origin(), l.mapToWorld(Eigen::Vector2d(l.sizeX(), l.sizeY())));
+}
+
+/// The cells of g that some scan reached (log-odds not 0), as a box in g's coordinates; empty when there are none.
+Eigen::AlignedBox2d knownBox(const grid::OccupancyGrid& g)
+{
+  const grid::MapLimits& l = g.limits();
+  Eigen::AlignedBox2i cells;
+  for (int y = 0; y < l.sizeY(); ++y)
+  {
+    for (int x = 0; x < l.sizeX(); ++x)
+    {
+      if (g.logOdds(x, y) != 0.0f)
+      {
+        cells.extend(Eigen::Vector2i(x, y));
+      }
+    }
+  }
+  if (cells.isEmpty())
+  {
+    return Eigen::AlignedBox2d();
+  }
+  return Eigen::AlignedBox2d(l.mapToWorld(cells.min().cast<double>()),
+                             l.mapToWorld((cells.max() + Eigen::Vector2i(1, 1)).cast<double>()));
+}
+
+/// The box (map frame) that 'region' (SLAM frame) covers when placed by to_map.
+Eigen::AlignedBox2d placedBox(const Eigen::AlignedBox2d& region, const Pose2D& to_map)
+{
+  Eigen::AlignedBox2d box;
+  for (int corner = 0; corner < 4; ++corner)
+  {
+    box.extend(transformPoint(to_map, region.corner(static_cast<Eigen::AlignedBox2d::CornerType>(corner))));
+  }
+  return box;
+}
+
+/// How far a point of 'region' moves at most between placements a and b: at a corner, as the motion is affine.
+double placementMove(const Eigen::AlignedBox2d& region, const Pose2D& a, const Pose2D& b)
+{
+  double most = 0.0;
+  for (int corner = 0; corner < 4; ++corner)
+  {
+    const Eigen::Vector2d c = region.corner(static_cast<Eigen::AlignedBox2d::CornerType>(corner));
+    most = std::max(most, (transformPoint(a, c) - transformPoint(b, c)).norm());
+  }
+  return most;
+}
+
+/// Limits covering 'box' on the cell lattice through 'lattice' (a cell corner).
+grid::MapLimits latticeLimits(const Eigen::Vector2d& lattice, double res, const Eigen::AlignedBox2d& box)
+{
+  const Eigen::Vector2d origin =
+      lattice + ((box.min() - lattice) / res + Eigen::Vector2d::Constant(1e-9)).array().floor().matrix() * res;
+  const int sx = static_cast<int>(std::ceil((box.max().x() - origin.x()) / res - 1e-9));
+  const int sy = static_cast<int>(std::ceil((box.max().y() - origin.y()) / res - 1e-9));
+  return grid::MapLimits(res, origin, std::max(sx, 1), std::max(sy, 1));
+}
+
+/// Calls f(index in 'limits', log-odds) for every cell of 'limits' within 'box' whose centre falls in grid g placed
+/// by to_map: each map cell samples the submap's cell there (no holes when rotated). The centres' positions in g's
+/// cells are stepped along each row (the placement is affine), not transformed one by one.
+template <class F>
+void sampleSubmap(const grid::OccupancyGrid& g, const Pose2D& to_map, const Eigen::AlignedBox2d& box,
+                  const grid::MapLimits& limits, F&& f)
+{
+  const Pose2D back = inverse(to_map);
+  const grid::MapLimits& gl = g.limits();
+  const Eigen::Vector2i c0 = limits.cellIndex(box.min()).cwiseMax(Eigen::Vector2i(0, 0));
+  const Eigen::Vector2i c1 =
+      limits.cellIndex(box.max()).cwiseMin(Eigen::Vector2i(limits.sizeX() - 1, limits.sizeY() - 1));
+  const double c = std::cos(back.theta), s = std::sin(back.theta);
+  const double k = limits.resolution() / gl.resolution();
+  const Eigen::Vector2d step_x(c * k, s * k), step_y(-s * k, c * k);
+  const Eigen::Vector2d first = gl.worldToMap(transformPoint(back, limits.cellCenter({c0.x(), c0.y()})));
+  const int gx = gl.sizeX(), gy = gl.sizeY();
+  for (int y = c0.y(); y <= c1.y(); ++y)
+  {
+    Eigen::Vector2d m = first + static_cast<double>(y - c0.y()) * step_y;
+    size_t out = static_cast<size_t>(y) * static_cast<size_t>(limits.sizeX()) + static_cast<size_t>(c0.x());
+    for (int x = c0.x(); x <= c1.x(); ++x, m += step_x, ++out)
+    {
+      const int cx = static_cast<int>(std::floor(m.x())), cy = static_cast<int>(std::floor(m.y()));
+      if (cx >= 0 && cy >= 0 && cx < gx && cy < gy)
+      {
+        f(out, g.logOdds(cx, cy));
+      }
+    }
+  }
+}
+
+/// Offset in cells of b's origin from a's (both on one lattice).
+Eigen::Vector2i latticeOffset(const grid::MapLimits& a, const grid::MapLimits& b)
+{
+  const Eigen::Vector2d d = (b.origin() - a.origin()) / a.resolution();
+  return Eigen::Vector2i(static_cast<int>(std::lround(d.x())), static_cast<int>(std::lround(d.y())));
+}
+}  // namespace
+
+void GraphSlam::updateComposed(int first_active, const std::vector<Pose2D>& to_map,
+                               const Eigen::AlignedBox2d& box) const
+{
+  ComposedMap& c = composed_;
+  const double res = params_.map_resolution;
+  const grid::MapLimits& first = submaps_.front().submap->map->finest().limits();
+  Eigen::AlignedBox2d have;
+  if (!c.sum.empty())
+  {
+    have.extend(c.limits.origin());
+    have.extend(c.limits.mapToWorld(Eigen::Vector2d(c.limits.sizeX(), c.limits.sizeY())));
+  }
+  if (c.sum.empty() || !have.contains(box))
+  {
+    // Grown by a tenth of its size on each side (and 2 m), so that growing is rare; the sums move over unchanged.
+    Eigen::AlignedBox2d want = box;
+    if (!c.sum.empty())
+    {
+      want.extend(have);
+    }
+    const Eigen::Vector2d margin = (0.1 * want.sizes()).array() + 2.0;
+    want = Eigen::AlignedBox2d(want.min() - margin, want.max() + margin);
+    const grid::MapLimits grown = latticeLimits(first.origin(), res, want);
+    std::vector<double> sum(static_cast<size_t>(grown.sizeX()) * static_cast<size_t>(grown.sizeY()), 0.0);
+    std::vector<uint16_t> known(sum.size(), 0);
+    if (!c.sum.empty())
+    {
+      const Eigen::Vector2i o = latticeOffset(grown, c.limits);
+      for (int y = 0; y < c.limits.sizeY(); ++y)
+      {
+        const size_t from = static_cast<size_t>(y) * static_cast<size_t>(c.limits.sizeX());
+        const size_t to =
+            static_cast<size_t>(y + o.y()) * static_cast<size_t>(grown.sizeX()) + static_cast<size_t>(o.x());
+        std::copy_n(c.sum.begin() + from, c.limits.sizeX(), sum.begin() + to);
+        std::copy_n(c.known.begin() + from, c.limits.sizeX(), known.begin() + to);
+      }
+    }
+    c.limits = grown;
+    c.sum = std::move(sum);
+    c.known = std::move(known);
+  }
+  const int finished = std::min<int>(first_active, static_cast<int>(submaps_.size()));
+  c.placed.resize(submaps_.size(), 0);
+  c.placed_at.resize(submaps_.size());
+  c.known_region.resize(submaps_.size());
+  const double tolerance = params_.map_compose_tolerance_cells * res;
+  std::vector<int> moved;
+  size_t again = 0;  // of those, already summed in somewhere else (each costs two passes)
+  for (int k = 0; k < finished; ++k)
+  {
+    const size_t i = static_cast<size_t>(k);
+    if (!c.placed[i])
+    {
+      c.known_region[i] = knownBox(submaps_[i].submap->map->finest());  // it is finished: once
+      moved.push_back(k);
+    }
+    else if (placementMove(c.known_region[i], c.placed_at[i], to_map[i]) > tolerance)
+    {
+      moved.push_back(k);
+      ++again;
+    }
+  }
+  auto add = [&c](size_t j, float v)
+  {
+    c.sum[j] += v;
+    if (v != 0.0f)
+    {
+      ++c.known[j];
+    }
+  };
+  auto subtract = [&c](size_t j, float v)
+  {
+    c.sum[j] -= v;
+    if (v != 0.0f)
+    {
+      --c.known[j];
+    }
+  };
+  auto sample = [&](int k, const Pose2D& at, auto&& f)
+  {
+    const size_t i = static_cast<size_t>(k);
+    if (!c.known_region[i].isEmpty())
+    {
+      sampleSubmap(submaps_[i].submap->map->finest(), at, placedBox(c.known_region[i], at), c.limits, f);
+    }
+  };
+  if (moved.size() + again > static_cast<size_t>(finished))
+  {
+    // Most moved (a closure): summing every finished submap afresh costs less than taking each out and back in.
+    std::fill(c.sum.begin(), c.sum.end(), 0.0);
+    std::fill(c.known.begin(), c.known.end(), 0);
+    moved.resize(static_cast<size_t>(finished));
+    std::iota(moved.begin(), moved.end(), 0);
+    std::fill(c.placed.begin(), c.placed.end(), 0);
+  }
+  for (int k : moved)
+  {
+    const size_t i = static_cast<size_t>(k);
+    if (c.placed[i])
+    {
+      sample(k, c.placed_at[i], subtract);
+    }
+    sample(k, to_map[i], add);
+    c.placed[i] = 1;
+    c.placed_at[i] = to_map[i];
+    ++c.placements;
+  }
+}
+
 void GraphSlam::composeMap(grid::MapLimits& limits, std::vector<float>& logodds) const
 {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -453,44 +672,35 @@ void GraphSlam::composeMap(grid::MapLimits& limits, std::vector<float>& logodds)
   for (const auto& e : submaps_)
   {
     to_map.push_back(compose(graph_.pose(e.node), inverse(e.submap->origin)));
-    const grid::MapLimits& l = e.submap->map->finest().limits();
-    Eigen::AlignedBox2d box;
-    for (int corner = 0; corner < 4; ++corner)
-    {
-      const Eigen::Vector2d c(corner & 1 ? l.sizeX() : 0, corner & 2 ? l.sizeY() : 0);
-      box.extend(transformPoint(to_map.back(), l.mapToWorld(c)));
-    }
-    boxes.push_back(box);
-    all.extend(box);
+    boxes.push_back(placedBox(gridBox(e.submap->map->finest().limits()), to_map.back()));
+    all.extend(boxes.back());
   }
   // On the submaps' own cell lattice (their origins are all snapped alike, see HectorSlam), so that a submap at its
   // start pose is copied cell for cell.
-  const Eigen::Vector2d o0 = submaps_.front().submap->map->finest().limits().origin();
-  const Eigen::Vector2d origin =
-      o0 + ((all.min() - o0) / res + Eigen::Vector2d::Constant(1e-9)).array().floor().matrix() * res;
-  const int sx = static_cast<int>(std::ceil((all.max().x() - origin.x()) / res - 1e-9));
-  const int sy = static_cast<int>(std::ceil((all.max().y() - origin.y()) / res - 1e-9));
-  limits = grid::MapLimits(res, origin, sx, sy);
+  limits = latticeLimits(submaps_.front().submap->map->finest().limits().origin(), res, all);
+  const int first_active = front_end_.activeSubmaps().front()->id;
+  updateComposed(first_active, to_map, all);
+  const ComposedMap& c = composed_;
+  const int sx = limits.sizeX(), sy = limits.sizeY();
   logodds.assign(static_cast<size_t>(sx) * static_cast<size_t>(sy), 0.0f);
-  for (size_t k = 0; k < submaps_.size(); ++k)
+  const Eigen::Vector2i o = latticeOffset(c.limits, limits);
+  for (int y = 0; y < sy; ++y)
   {
-    // Every map cell whose centre falls in the submap samples the submap's cell there (no holes when rotated).
-    const grid::OccupancyGrid& g = submaps_[k].submap->map->finest();
-    const Pose2D back = inverse(to_map[k]);
-    const Eigen::Vector2i c0 = limits.cellIndex(boxes[k].min()).cwiseMax(Eigen::Vector2i(0, 0));
-    const Eigen::Vector2i c1 = limits.cellIndex(boxes[k].max()).cwiseMin(Eigen::Vector2i(sx - 1, sy - 1));
-    for (int y = c0.y(); y <= c1.y(); ++y)
+    const size_t from =
+        static_cast<size_t>(y + o.y()) * static_cast<size_t>(c.limits.sizeX()) + static_cast<size_t>(o.x());
+    float* row = logodds.data() + static_cast<size_t>(y) * static_cast<size_t>(sx);
+    for (int x = 0; x < sx; ++x)
     {
-      for (int x = c0.x(); x <= c1.x(); ++x)
+      if (c.known[from + static_cast<size_t>(x)] != 0)
       {
-        const Eigen::Vector2i cell = g.limits().cellIndex(transformPoint(back, limits.cellCenter({x, y})));
-        if (g.limits().contains(cell))
-        {
-          logodds[static_cast<size_t>(y) * static_cast<size_t>(sx) + static_cast<size_t>(x)] +=
-              g.logOdds(cell.x(), cell.y());
-        }
+        row[x] = static_cast<float>(c.sum[from + static_cast<size_t>(x)]);
       }
     }
+  }
+  for (size_t k = static_cast<size_t>(std::max(first_active, 0)); k < submaps_.size(); ++k)
+  {
+    sampleSubmap(submaps_[k].submap->map->finest(), to_map[k], boxes[k], limits,
+                 [&logodds](size_t j, float v) { logodds[j] += v; });
   }
 }
 }  // namespace slam

@@ -72,6 +72,8 @@ void SlamParams::validate() const
   require(local_sigma_m > 0.0, "local_sigma_m", local_sigma_m, "must be > 0");
   require(local_sigma_rad > 0.0, "local_sigma_rad", local_sigma_rad, "must be > 0");
   require(optimize_every >= 0, "optimize_every", optimize_every, "must be >= 0 (0: only at the end)");
+  require(map_compose_tolerance_cells >= 0.0, "map_compose_tolerance_cells", map_compose_tolerance_cells,
+          "must be >= 0");
   require(std::isfinite(initial_pose.x) && std::isfinite(initial_pose.y) && std::isfinite(initial_pose.theta),
           "initial_pose", initial_pose.x, "must be finite");
 }

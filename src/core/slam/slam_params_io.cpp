@@ -190,6 +190,7 @@ const std::map<std::string, Accessor>& accessors()
     dbl("local_sigma_m", &SlamParams::local_sigma_m);
     dbl("local_sigma_rad", &SlamParams::local_sigma_rad);
     integer("optimize_every", &SlamParams::optimize_every);
+    dbl("map_compose_tolerance_cells", &SlamParams::map_compose_tolerance_cells);
     t["match_iterations"] = {[](SlamParams& p, const std::string& k, const std::string& v)
                              {
                                std::vector<int> its;
