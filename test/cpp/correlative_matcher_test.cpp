@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "alandr/slam/correlative_matcher.h"
 #include "test_worlds.h"
 
@@ -109,8 +111,8 @@ std::unique_ptr<OccupancyGrid> floorMap()
   return mapWorld(w, MapLimits(RES, Eigen::Vector2d(-10.5, -8.0), 420, 320), gridPoses(w, -8.75, -6.25, 8.75, 6.25));
 }
 
-/// The matcher's cell values (0 .. 255), read one cell at a time through scoreAt with a single point at the cell's
-/// centre; 'outside' is the value of a point far off the grid.
+/// The matcher's cell values (0 .. 255) at the cells of 'over' (default: the matcher's own), read one cell at a time
+/// through scoreAt with a single point at the cell's centre; 'outside' is the value of a point far off the grid.
 struct CellValues
 {
   MapLimits limits;
@@ -121,10 +123,10 @@ struct CellValues
     return limits.contains(Eigen::Vector2i(x, y)) ? values[static_cast<size_t>(y * limits.sizeX() + x)] : outside;
   }
 };
-CellValues cellValues(const CorrelativeMatcher& matcher)
+CellValues cellValues(const CorrelativeMatcher& matcher, const MapLimits* over = nullptr)
 {
   CellValues v;
-  v.limits = matcher.limits();
+  v.limits = over ? *over : matcher.limits();
   auto value_of = [&](const Eigen::Vector2d& p)
   { return static_cast<int>(std::lround(255.0 * matcher.scoreAt({p}, Pose2D()))); };
   for (int y = 0; y < v.limits.sizeY(); ++y)
@@ -205,7 +207,7 @@ TEST(CorrelativeMatcher, CellValuesAreQuantisedProbabilitiesAndUnknownCellsCount
 {
   const auto grid = roomMap();
   const CorrelativeMatcher matcher(*grid, CorrelativeMatcherParams());
-  const CellValues v = cellValues(matcher);
+  const CellValues v = cellValues(matcher, &grid->limits());
   int known = 0, unknown = 0, wrong = 0;
   for (int y = 0; y < grid->limits().sizeY(); ++y)
   {
@@ -230,8 +232,25 @@ TEST(CorrelativeMatcher, CellValuesAreQuantisedProbabilitiesAndUnknownCellsCount
   p.branch_and_bound_depth = 3;
   const CorrelativeMatcher zero(*grid, p);
   EXPECT_EQ(cellValues(zero).outside, 0);
+  // Only the box of the known cells is kept: the same cells as the grid there.
+  Eigen::AlignedBox2i box;
+  for (int y = 0; y < grid->limits().sizeY(); ++y)
+  {
+    for (int x = 0; x < grid->limits().sizeX(); ++x)
+    {
+      if (grid->isKnown(x, y))
+      {
+        box.extend(Eigen::Vector2i(x, y));
+      }
+    }
+  }
+  const MapLimits& kept = zero.limits();
+  EXPECT_EQ(kept.sizeX(), box.sizes().x() + 1);
+  EXPECT_EQ(kept.sizeY(), box.sizes().y() + 1);
+  EXPECT_LT(kept.sizeX() * kept.sizeY(), grid->limits().sizeX() * grid->limits().sizeY());
+  EXPECT_NEAR((kept.origin() - grid->limits().mapToWorld(box.min().cast<double>())).norm(), 0.0, 1e-9);
   // One byte per cell and level, levels padded by 2^h - 1 cells in x and y.
-  const size_t sx = 240, sy = 200;
+  const size_t sx = static_cast<size_t>(kept.sizeX()), sy = static_cast<size_t>(kept.sizeY());
   EXPECT_EQ(zero.memoryBytes(), sx * sy + (sx + 1) * (sy + 1) + (sx + 3) * (sy + 3));
 }
 

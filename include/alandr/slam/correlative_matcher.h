@@ -52,10 +52,12 @@ struct CorrelativeMatch
 
 /// Branch-and-bound correlative matcher of one finished map (e.g. one submap). The map is copied into compact
 /// grids at construction (one byte per cell and level: probabilities quantised to 0 .. 255), so the OccupancyGrid
-/// may be dropped afterwards. Cell value: the cell's occupancy probability when it was ever updated, else
-/// params.unknown_probability (0.1 by default: an unexplored cell is not evidence of a wall, and a scan placed over
-/// unknown space should lose to one placed on the walls it saw); points outside the grid get that value as well.
-/// Scores are means of the quantised values over the scan's finite points (non-finite points are ignored).
+/// may be dropped afterwards. Only the bounding box of its ever-updated cells is copied (limits() is that box):
+/// the cells outside it are unknown, and score as the outside of the grid does. Cell value: the cell's occupancy
+/// probability when it was ever updated, else params.unknown_probability (0.1 by default: an unexplored cell is not
+/// evidence of a wall, and a scan placed over unknown space should lose to one placed on the walls it saw); points
+/// outside the grid get that value as well. Scores are means of the quantised values over the scan's finite points
+/// (non-finite points are ignored).
 ///
 /// Search lattice (what "exact" refers to): headings theta_k, positions seed + (i, j) * resolution (local mode) or
 /// the cell centres of the grid (global mode); see match() and matchGlobal(). Stateless queries: one matcher may
@@ -83,8 +85,8 @@ public:
   CorrelativeMatch match(const std::vector<Eigen::Vector2d>& points_base, const Pose2D& seed) const;
 
   /// Global mode (no prior, e.g. relocalisation): the whole grid, every heading. Lattice: headings k * 2 pi / M,
-  /// k = 0 .. M-1, M = ceil(2 pi / step) (step as in match()); positions the centres of all grid cells. The windows
-  /// of the params are not used. Not found: pose = (0, 0, 0), score = 0.
+  /// k = 0 .. M-1, M = ceil(2 pi / step) (step as in match()); positions the centres of all cells of limits(). The
+  /// windows of the params are not used. Not found: pose = (0, 0, 0), score = 0.
   CorrelativeMatch matchGlobal(const std::vector<Eigen::Vector2d>& points_base) const;
 
   /// Score of one pose, as the search computes it: the mean quantised cell value at the cells of the transformed

@@ -88,6 +88,31 @@ int minimumSum(double min_score, long denominator)
   }
   return static_cast<int>(s);
 }
+
+/// The part of the grid's cells that was ever updated (its bounding box); the rest is unknown, as everything outside
+/// the grid is. A grid with no such cell gives its first cell alone.
+grid::MapLimits knownPart(const grid::OccupancyGrid& grid, Eigen::Vector2i& first)
+{
+  const grid::MapLimits& l = grid.limits();
+  Eigen::Vector2i lo(l.sizeX(), l.sizeY()), hi(-1, -1);
+  for (int y = 0; y < l.sizeY(); ++y)
+  {
+    for (int x = 0; x < l.sizeX(); ++x)
+    {
+      if (grid.isKnown(x, y))
+      {
+        lo = lo.cwiseMin(Eigen::Vector2i(x, y));
+        hi = hi.cwiseMax(Eigen::Vector2i(x, y));
+      }
+    }
+  }
+  if (hi.x() < 0)
+  {
+    lo = hi = Eigen::Vector2i::Zero();
+  }
+  first = lo;
+  return grid::MapLimits(l.resolution(), l.mapToWorld(lo.cast<double>()), hi.x() - lo.x() + 1, hi.y() - lo.y() + 1);
+}
 }  // namespace
 
 void CorrelativeMatcherParams::validate() const
@@ -126,10 +151,12 @@ struct CorrelativeMatcher::Lattice
 };
 
 CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const CorrelativeMatcherParams& params)
-    : limits_(grid.limits()), params_(params)
+    : params_(params)
 {
   params_.validate();
   unknown_value_ = quantize(params_.unknown_probability);
+  Eigen::Vector2i first;
+  limits_ = knownPart(grid, first);
   const int sx = limits_.sizeX(), sy = limits_.sizeY();
 
   // Level 0: the map itself, quantised.
@@ -143,8 +170,9 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
   {
     for (int x = 0; x < sx; ++x)
     {
+      const int gx = x + first.x(), gy = y + first.y();
       base.values[static_cast<size_t>(y) * sx + x] =
-          grid.isKnown(x, y) ? quantize(grid.probability(x, y)) : unknown_value_;
+          grid.isKnown(gx, gy) ? quantize(grid.probability(gx, gy)) : unknown_value_;
     }
   }
 
