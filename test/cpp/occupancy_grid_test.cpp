@@ -75,8 +75,11 @@ TEST(OccupancyGrid, ClampBoundsLogOdds)
 TEST(OccupancyGrid, RayMarksCrossedCellsFreeAndEndCellOccupied)
 {
   OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 20, 5), OccupancyGridParams());
+  EXPECT_TRUE(g.knownCells().isEmpty());
   g.beginScan();
   g.integrateRay(Eigen::Vector2d(0.5, 2.5), Eigen::Vector2d(10.5, 2.5), true);
+  EXPECT_EQ(g.knownCells().min(), Eigen::Vector2i(0, 2));
+  EXPECT_EQ(g.knownCells().max(), Eigen::Vector2i(10, 2));
   for (int x = 0; x < 10; ++x)
   {
     EXPECT_LT(g.logOdds(x, 2), 0.0f) << "cell " << x;
@@ -88,6 +91,7 @@ TEST(OccupancyGrid, RayMarksCrossedCellsFreeAndEndCellOccupied)
   g.beginScan();
   g.integrateRay(Eigen::Vector2d(15.5, 2.5), Eigen::Vector2d(40.5, 2.5), true);
   EXPECT_LT(g.logOdds(19, 2), 0.0f);
+  EXPECT_EQ(g.knownCells().max(), Eigen::Vector2i(19, 2));
   const auto v = g.toOccupancyValues();
   EXPECT_EQ(v[static_cast<size_t>(g.index(10, 2))], 100);
   EXPECT_EQ(v[static_cast<size_t>(g.index(3, 2))], 0);

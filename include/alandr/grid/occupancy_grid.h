@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "alandr/grid/map_limits.h"
 
 namespace alandr
@@ -120,6 +122,8 @@ public:
   {
     return cells_[static_cast<size_t>(index(x, y))].logodds != 0.0f;
   }
+  /// The smallest box of cell indices (inclusive) holding every known cell; empty when none is.
+  Eigen::AlignedBox2i knownCells() const;
   int index(int x, int y) const
   {
     return y * limits_.sizeX() + x;

@@ -403,5 +403,21 @@ void OccupancyGrid::clear()
   std::fill(match_.begin(), match_.end(), params_.smooth_match_field ? 0.0f : 0.5f);
   std::fill(field_sum_.begin(), field_sum_.end(), 0.0f);
 }
+Eigen::AlignedBox2i OccupancyGrid::knownCells() const
+{
+  Eigen::AlignedBox2i box;
+  for (int y = 0; y < limits_.sizeY(); ++y)
+  {
+    for (int x = 0; x < limits_.sizeX(); ++x)
+    {
+      if (isKnown(x, y))
+      {
+        box.extend(Eigen::Vector2i(x, y));
+      }
+    }
+  }
+  return box;
+}
+
 }  // namespace grid
 }  // namespace alandr

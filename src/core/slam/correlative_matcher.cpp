@@ -90,28 +90,17 @@ int minimumSum(double min_score, long denominator)
 }
 
 /// The part of the grid's cells that was ever updated (its bounding box); the rest is unknown, as everything outside
-/// the grid is. A grid with no such cell gives its first cell alone.
+/// the grid is. A grid with no such cell gives its first cell alone. 'first': the box's first cell in the grid.
 grid::MapLimits knownPart(const grid::OccupancyGrid& grid, Eigen::Vector2i& first)
 {
+  Eigen::AlignedBox2i box = grid.knownCells();
+  if (box.isEmpty())
+  {
+    box = Eigen::AlignedBox2i(Eigen::Vector2i::Zero(), Eigen::Vector2i::Zero());
+  }
+  first = box.min();
   const grid::MapLimits& l = grid.limits();
-  Eigen::Vector2i lo(l.sizeX(), l.sizeY()), hi(-1, -1);
-  for (int y = 0; y < l.sizeY(); ++y)
-  {
-    for (int x = 0; x < l.sizeX(); ++x)
-    {
-      if (grid.isKnown(x, y))
-      {
-        lo = lo.cwiseMin(Eigen::Vector2i(x, y));
-        hi = hi.cwiseMax(Eigen::Vector2i(x, y));
-      }
-    }
-  }
-  if (hi.x() < 0)
-  {
-    lo = hi = Eigen::Vector2i::Zero();
-  }
-  first = lo;
-  return grid::MapLimits(l.resolution(), l.mapToWorld(lo.cast<double>()), hi.x() - lo.x() + 1, hi.y() - lo.y() + 1);
+  return grid::MapLimits(l.resolution(), l.mapToWorld(first.cast<double>()), box.sizes().x() + 1, box.sizes().y() + 1);
 }
 }  // namespace
 

@@ -450,27 +450,16 @@ Eigen::AlignedBox2d gridBox(const grid::MapLimits& l)
   return Eigen::AlignedBox2d(l.origin(), l.mapToWorld(Eigen::Vector2d(l.sizeX(), l.sizeY())));
 }
 
-/// The cells of g that some scan reached (log-odds not 0), as a box in g's coordinates; empty when there are none.
+/// The cells of g that some scan reached, as a box in g's coordinates; empty when there are none.
 Eigen::AlignedBox2d knownBox(const grid::OccupancyGrid& g)
 {
-  const grid::MapLimits& l = g.limits();
-  Eigen::AlignedBox2i cells;
-  for (int y = 0; y < l.sizeY(); ++y)
-  {
-    for (int x = 0; x < l.sizeX(); ++x)
-    {
-      if (g.logOdds(x, y) != 0.0f)
-      {
-        cells.extend(Eigen::Vector2i(x, y));
-      }
-    }
-  }
+  const Eigen::AlignedBox2i cells = g.knownCells();
   if (cells.isEmpty())
   {
     return Eigen::AlignedBox2d();
   }
-  return Eigen::AlignedBox2d(l.mapToWorld(cells.min().cast<double>()),
-                             l.mapToWorld((cells.max() + Eigen::Vector2i(1, 1)).cast<double>()));
+  return Eigen::AlignedBox2d(g.limits().mapToWorld(cells.min().cast<double>()),
+                             g.limits().mapToWorld((cells.max() + Eigen::Vector2i(1, 1)).cast<double>()));
 }
 
 /// The box (map frame) that 'region' (SLAM frame) covers when placed by to_map.
@@ -552,19 +541,13 @@ void GraphSlam::updateComposed(int first_active, const std::vector<Pose2D>& to_m
   ComposedMap& c = composed_;
   const double res = params_.map_resolution;
   const grid::MapLimits& first = submaps_.front().submap->map->finest().limits();
-  Eigen::AlignedBox2d have;
-  if (!c.sum.empty())
-  {
-    have.extend(c.limits.origin());
-    have.extend(c.limits.mapToWorld(Eigen::Vector2d(c.limits.sizeX(), c.limits.sizeY())));
-  }
-  if (c.sum.empty() || !have.contains(box))
+  if (c.sum.empty() || !gridBox(c.limits).contains(box))
   {
     // Grown by a tenth of its size on each side (and 2 m), so that growing is rare; the sums move over unchanged.
     Eigen::AlignedBox2d want = box;
     if (!c.sum.empty())
     {
-      want.extend(have);
+      want.extend(gridBox(c.limits));
     }
     const Eigen::Vector2d margin = (0.1 * want.sizes()).array() + 2.0;
     want = Eigen::AlignedBox2d(want.min() - margin, want.max() + margin);
