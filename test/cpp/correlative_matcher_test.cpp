@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-
 #include "alandr/slam/correlative_matcher.h"
 #include "test_worlds.h"
 
@@ -233,17 +231,8 @@ TEST(CorrelativeMatcher, CellValuesAreQuantisedProbabilitiesAndUnknownCellsCount
   const CorrelativeMatcher zero(*grid, p);
   EXPECT_EQ(cellValues(zero).outside, 0);
   // Only the box of the known cells is kept: the same cells as the grid there.
-  Eigen::AlignedBox2i box;
-  for (int y = 0; y < grid->limits().sizeY(); ++y)
-  {
-    for (int x = 0; x < grid->limits().sizeX(); ++x)
-    {
-      if (grid->isKnown(x, y))
-      {
-        box.extend(Eigen::Vector2i(x, y));
-      }
-    }
-  }
+  const Eigen::AlignedBox2i box = grid->knownCells();
+  ASSERT_FALSE(box.isEmpty());
   const MapLimits& kept = zero.limits();
   EXPECT_EQ(kept.sizeX(), box.sizes().x() + 1);
   EXPECT_EQ(kept.sizeY(), box.sizes().y() + 1);

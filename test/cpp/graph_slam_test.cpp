@@ -247,7 +247,7 @@ int sign(float v)
   return (v > 0.0f) - (v < 0.0f);
 }
 
-/// Cells whose state (unknown 0, free < 0, occupied > 0) differs; values must agree within 1e-4 where it does not.
+/// Cells whose state (unknown 0, free < 0, occupied > 0) differs; the two grids must have the same geometry.
 int differingCells(const Composed& a, const Composed& b)
 {
   EXPECT_EQ(a.limits.sizeX(), b.limits.sizeX());
