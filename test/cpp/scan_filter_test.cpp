@@ -118,6 +118,29 @@ TEST(ScanFilter, UnusableSensorLimitsFallBackToLaserDistances)
   EXPECT_FALSE(f.warnings.empty());
 }
 
+TEST(ThinPoints, KeepsAPointOnlyWhenItLiesTheSpacingFromTheLastKept)
+{
+  // Points 0.1 m apart along x, then a jump back to the start: spacing 0.25 keeps x = 0, 0.3, 0.6 (0.1 and 0.2 are too
+  // close to 0; 0.4 and 0.5 to 0.3), and the point back at the start, 0.6 m from the last kept.
+  std::vector<Eigen::Vector2d> in;
+  for (int i = 0; i <= 6; ++i)
+  {
+    in.emplace_back(0.1 * i, 0.0);
+  }
+  in.emplace_back(0.0, 0.0);
+  std::vector<Eigen::Vector2d> out(3, Eigen::Vector2d(9.0, 9.0));  // cleared first
+  alandr::slam::thinPoints(in, 0.25, out);
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_DOUBLE_EQ(out[0].x(), 0.0);
+  EXPECT_NEAR(out[1].x(), 0.3, 1e-12);
+  EXPECT_NEAR(out[2].x(), 0.6, 1e-12);
+  EXPECT_DOUBLE_EQ(out[3].x(), 0.0);
+  alandr::slam::thinPoints(in, 0.0, out);
+  EXPECT_EQ(out.size(), in.size());  // spacing 0 keeps every point, also repeated ones
+  alandr::slam::thinPoints({}, 0.25, out);
+  EXPECT_TRUE(out.empty());
+}
+
 TEST(Throttle, AtMostOncePerPeriodAndReArmsOnClockJumpBack)
 {
   alandr::Throttle t(5.0);

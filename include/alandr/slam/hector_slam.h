@@ -81,7 +81,8 @@ struct SlamParams
   double loop_search_distance_m = 4.0;      ///< finished submaps with a scan taken this close to the node are searched
   double loop_linear_window_m = 2.0;        ///< search window +- this in x and y around the node's optimised pose
   double loop_angular_window_rad = 0.5236;  ///< ... and +- this in heading
-  double loop_min_score = 0.6;              ///< mean cell probability a closure must reach
+  double loop_min_score = 0.55;             ///< mean cell probability a closure must reach
+  double loop_point_spacing_m = 0.2;        ///< the search scores the scan thinned to points this far apart (0: all)
   /// A closure's match must fix both directions of translation: the smaller eigenvalue of its Hessian's translation
   /// block at least this fraction of the larger (a corridor's two walls fix only one)
   double loop_min_eigen_ratio = 0.05;

@@ -54,6 +54,10 @@ struct FilteredScan
 
 /// Validates and filters 'scan' taken by a laser at 'laser_in_base'. Never throws on bad data.
 FilteredScan filterScan(const RawScan& scan, const Pose2D& laser_in_base, const ScanFilterParams& params);
+
+/// Thins points in scan order: a point is kept when it lies at least 'spacing' (m) from the last one kept (the first
+/// is always kept; spacing 0 keeps every point). Writes into 'out', which is cleared first.
+void thinPoints(const std::vector<Eigen::Vector2d>& points, double spacing, std::vector<Eigen::Vector2d>& out);
 }  // namespace slam
 }  // namespace alandr
 

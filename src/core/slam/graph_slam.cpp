@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "alandr/common/thread_cpu.h"
+#include "alandr/slam/scan_filter.h"
 
 namespace alandr
 {
@@ -296,9 +297,13 @@ void GraphSlam::searchLoops(const Job& job)
   const Eigen::Vector3d floor(params_.loop_sigma_m * params_.loop_sigma_m, params_.loop_sigma_m * params_.loop_sigma_m,
                               params_.loop_sigma_rad * params_.loop_sigma_rad);
   std::vector<PoseGraphEdge> closures;
+  // Neighbouring beams on a near wall hit the same few cells: the search scores a thinned scan, which costs a
+  // fraction of the full one and weighs far walls as much as near ones. The refinement below uses every point.
+  std::vector<Eigen::Vector2d> sparse;
+  thinPoints(job.points, params_.loop_point_spacing_m, sparse);
   for (const Candidate& c : candidates)
   {
-    const CorrelativeMatch m = c.matcher->match(job.points, c.seed);
+    const CorrelativeMatch m = c.matcher->match(sparse, c.seed);
     if (!m.found)
     {
       continue;

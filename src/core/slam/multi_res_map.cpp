@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "alandr/slam/scan_filter.h"
+
 namespace alandr
 {
 namespace slam
@@ -46,15 +48,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
     const std::vector<Eigen::Vector2d>* pts = &points_base;
     if (l > 0)
     {
-      const double d2 = std::pow(grids_[static_cast<size_t>(l)]->limits().resolution() * 0.5, 2);
-      sparse.clear();
-      for (const auto& p : points_base)
-      {
-        if (sparse.empty() || (p - sparse.back()).squaredNorm() >= d2)
-        {
-          sparse.push_back(p);
-        }
-      }
+      thinPoints(points_base, grids_[static_cast<size_t>(l)]->limits().resolution() * 0.5, sparse);
       pts = &sparse;
     }
     int n = 3;

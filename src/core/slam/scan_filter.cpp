@@ -136,5 +136,18 @@ FilteredScan filterScan(const RawScan& scan, const Pose2D& laser_in_base, const 
   out.ok = true;
   return out;
 }
+
+void thinPoints(const std::vector<Eigen::Vector2d>& points, double spacing, std::vector<Eigen::Vector2d>& out)
+{
+  out.clear();
+  const double d2 = spacing * spacing;
+  for (const Eigen::Vector2d& p : points)
+  {
+    if (out.empty() || (p - out.back()).squaredNorm() >= d2)
+    {
+      out.push_back(p);
+    }
+  }
+}
 }  // namespace slam
 }  // namespace alandr

@@ -182,6 +182,7 @@ const std::map<std::string, Accessor>& accessors()
     dbl("loop_linear_window_m", &SlamParams::loop_linear_window_m);
     dbl("loop_angular_window_rad", &SlamParams::loop_angular_window_rad);
     dbl("loop_min_score", &SlamParams::loop_min_score);
+    dbl("loop_point_spacing_m", &SlamParams::loop_point_spacing_m);
     dbl("loop_min_eigen_ratio", &SlamParams::loop_min_eigen_ratio);
     dbl("loop_sigma_m", &SlamParams::loop_sigma_m);
     dbl("loop_sigma_rad", &SlamParams::loop_sigma_rad);
