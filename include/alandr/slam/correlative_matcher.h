@@ -6,12 +6,13 @@
 // points; the search finds the best pose on a lattice of one-cell translations and fixed heading steps, exactly (the
 // same best score as an exhaustive search of that lattice). Steps: (1) once per map, for each level h = 0 ..
 // depth-1, a grid whose cell (x, y) holds the maximum of the map over the 2^h x 2^h cells [x, x+2^h) x [y, y+2^h)
-// (sliding-window maxima, O(cells) per level), so that the level-h score of a lattice offset bounds from above the
-// score of every offset in the 2^h x 2^h block it starts; (2) per query, the scan is rotated to every heading of the
-// window and its points discretised to cells once; (3) every block of the coarsest level is scored and the blocks
-// are sorted best first; (4) depth-first branch and bound: a block is split into its four children one level down,
-// which are scored, sorted and searched in turn, and a block whose bound does not beat the best leaf found so far
-// (initially min_score) is pruned with all its successors in the sorted list.
+// (level h from level h-1 by the maximum of two windows of half the width, along x then y: O(cells)), so that the
+// level-h score of a lattice offset bounds from above the score of every offset in the 2^h x 2^h block it starts; (2)
+// per query, the scan is rotated to every heading of the window and its points discretised to cells once; (3) every
+// block of the coarsest level is scored and the blocks are sorted best first; (4) depth-first branch and bound: a block
+// is split into its four children one level down, which are scored, sorted and searched in turn, and a block whose
+// bound does not beat the best leaf found so far (initially min_score) is pruned with all its successors in the sorted
+// list.
 #ifndef ALANDR_SLAM_CORRELATIVE_MATCHER_H
 #define ALANDR_SLAM_CORRELATIVE_MATCHER_H
 

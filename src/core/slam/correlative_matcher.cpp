@@ -40,38 +40,6 @@ uint8_t quantize(double p)
   return static_cast<uint8_t>(std::lround(std::min(1.0, std::max(0.0, p)) * VALUE_MAX));
 }
 
-/// Sliding-window maximum along one line of n values a[0], a[stride], ...: out[k * out_stride] = max of a over the
-/// window [k - (w-1), k] for k = 0 .. n+w-2, where positions outside [0, n) hold 'outside'. A monotonic queue of
-/// indices (values decreasing from front to back) makes it O(n + w): each index enters and leaves once.
-void slidingMax(const uint8_t* a, ptrdiff_t stride, int n, int w, uint8_t outside, uint8_t* out, ptrdiff_t out_stride,
-                std::vector<int>& queue)
-{
-  queue.resize(static_cast<size_t>(n));
-  size_t head = 0, tail = 0;  // queue[head .. tail)
-  for (int k = 0; k < n + w - 1; ++k)
-  {
-    if (k < n)
-    {
-      const uint8_t v = a[k * stride];
-      while (tail > head && a[queue[tail - 1] * stride] <= v)
-      {
-        --tail;  // dominated: older and not larger, it can never be a window's maximum again
-      }
-      queue[tail++] = k;
-    }
-    while (tail > head && queue[head] <= k - w)
-    {
-      ++head;  // left the window
-    }
-    uint8_t m = tail > head ? a[queue[head] * stride] : outside;
-    if (k < w - 1 || k >= n)
-    {
-      m = std::max(m, outside);  // the window reaches past an end of the line
-    }
-    out[k * out_stride] = m;
-  }
-}
-
 /// Smallest integer sum s with s / denominator >= min_score (computed as the score is, so that the integer test
 /// "sum >= s" and the double test "score >= min_score" agree).
 int minimumSum(double min_score, long denominator)
@@ -165,27 +133,49 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
     }
   }
 
-  // Level h from level 0: the 2-D window maximum is separable, a sliding maximum along x of every row (into a
-  // temporary of padded width and map height), then along y of every column of that. The window of padded index
-  // k = x + w - 1 is [k - (w-1), k] = [x, x + w) in map cells, as MaxGrid wants.
-  std::vector<uint8_t> rows;
-  std::vector<int> queue;
+  // Level h from level h-1 (width w = 2 wp): the maximum over [x, x + w) is the larger of those over [x, x + wp) and
+  // [x + wp, x + w), along x for every row of level h-1, then along y for every column of that. A window of level
+  // h-1 that starts outside its stored range lies wholly off the map and holds the unknown value. Each pass is an
+  // element-wise maximum of two byte rows, which the compiler vectorises.
+  std::vector<uint8_t> line, rows;
   for (size_t h = 1; h < levels_.size(); ++h)
   {
+    const MaxGrid& prev = levels_[h - 1];
     MaxGrid& g = levels_[h];
-    g.width = 1 << h;
+    const int wp = prev.width;
+    g.width = 2 * wp;
     g.size_x = sx + g.width - 1;
     g.size_y = sy + g.width - 1;
-    rows.assign(static_cast<size_t>(g.size_x) * sy, 0);
-    for (int y = 0; y < sy; ++y)
+    // Along x: line[j] is level h-1 at x = j - (w - 1), padded with the unknown value on both sides.
+    line.assign(static_cast<size_t>(g.size_x + wp), unknown_value_);
+    rows.resize(static_cast<size_t>(g.size_x) * prev.size_y);
+    for (int y = 0; y < prev.size_y; ++y)
     {
-      slidingMax(base.values.data() + static_cast<size_t>(y) * sx, 1, sx, g.width, unknown_value_,
-                 rows.data() + static_cast<size_t>(y) * g.size_x, 1, queue);
+      std::copy_n(prev.values.data() + static_cast<size_t>(y) * prev.size_x, prev.size_x, line.data() + wp);
+      uint8_t* out = rows.data() + static_cast<size_t>(y) * g.size_x;
+      for (int j = 0; j < g.size_x; ++j)
+      {
+        out[j] = std::max(line[static_cast<size_t>(j)], line[static_cast<size_t>(j + wp)]);
+      }
     }
-    g.values.assign(static_cast<size_t>(g.size_x) * g.size_y, 0);
-    for (int x = 0; x < g.size_x; ++x)
+    // Along y: output row y (index y + w - 1) from rows y and y + wp of 'rows' (index y + wp - 1, y + 2 wp - 1).
+    g.values.resize(static_cast<size_t>(g.size_x) * g.size_y);
+    const std::vector<uint8_t> unknown_row(static_cast<size_t>(g.size_x), unknown_value_);
+    auto row = [&](int index)
     {
-      slidingMax(rows.data() + x, g.size_x, sy, g.width, unknown_value_, g.values.data() + x, g.size_x, queue);
+      return index >= 0 && index < prev.size_y ? rows.data() + static_cast<size_t>(index) * g.size_x
+                                               : unknown_row.data();
+    };
+    for (int k = 0; k < g.size_y; ++k)
+    {
+      // k = y + w - 1; rows' index of y is y + wp - 1 = k - wp.
+      const uint8_t* a = row(k - wp);
+      const uint8_t* b = row(k);
+      uint8_t* out = g.values.data() + static_cast<size_t>(k) * g.size_x;
+      for (int j = 0; j < g.size_x; ++j)
+      {
+        out[j] = std::max(a[j], b[j]);
+      }
     }
   }
 }
