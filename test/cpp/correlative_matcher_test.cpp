@@ -201,6 +201,35 @@ TEST(CorrelativeMatcher, FindsThePoseFromAnOffsetSeed)
   EXPECT_LT(m.angular_step_rad, alandr::deg2rad(1.0)) << "derived from ranges of several metres at 5 cm";
 }
 
+TEST(CorrelativeMatcher, APoseBeyondTheWindowIsFlaggedWhereItsBestLiesOnTheBorder)
+{
+  const auto grid = roomMap();
+  CorrelativeMatcherParams params;
+  params.linear_window_m = 0.3;
+  params.min_score = 0.0;  // always found: the flag is what is tested
+  const CorrelativeMatcher matcher(*grid, params);
+  const Pose2D truth(0.83, -1.37, 0.35);
+  const auto points = alandr_test::simulateScan(alandr_test::roomWorld(), truth);
+  const CorrelativeMatch inside = matcher.match(points, Pose2D(truth.x + 0.2, truth.y - 0.1, truth.theta + 0.1));
+  ASSERT_TRUE(inside.found);
+  EXPECT_FALSE(inside.at_window_edge) << "the peak is inside the window: " << inside.pose.x << " " << inside.pose.y;
+  EXPECT_LE(std::abs(inside.pose.x - truth.x), RES);
+  // 0.6 m off in x: the window (+- 0.3 m) cannot reach the true pose, and the best it holds lies on its border,
+  // towards the truth.
+  const Pose2D seed(truth.x + 0.6, truth.y, truth.theta);
+  const CorrelativeMatch beyond = matcher.match(points, seed);
+  ASSERT_TRUE(beyond.found);
+  EXPECT_TRUE(beyond.at_window_edge) << beyond.pose.x << " " << beyond.pose.y << " " << beyond.pose.theta;
+  EXPECT_NEAR(beyond.pose.x, seed.x - params.linear_window_m, 1e-9);
+  // The same for the heading: 40 deg off with a +- 20 deg window.
+  params.linear_window_m = 0.1;
+  params.angular_window_rad = alandr::deg2rad(20.0);
+  const CorrelativeMatcher narrow(*grid, params);
+  const CorrelativeMatch turned = narrow.match(points, Pose2D(truth.x, truth.y, truth.theta + alandr::deg2rad(40.0)));
+  ASSERT_TRUE(turned.found);
+  EXPECT_TRUE(turned.at_window_edge) << turned.pose.theta;
+}
+
 TEST(CorrelativeMatcher, CellValuesAreQuantisedProbabilitiesAndUnknownCellsCountLow)
 {
   const auto grid = roomMap();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Every bad-input case of a scan (NaN, inf, zero/negative, outside [range_min, range_max], laser_min/max_dist,
-// length mismatch with the angles, intensities of another length) and the throttle used for repeated warnings.
+// length mismatch with the angles, intensities of another length), the throttle used for repeated warnings, and the
+// thinning of points by spacing.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -49,6 +49,9 @@ struct CorrelativeMatch
   long candidates_scored = 0;  ///< candidates whose score was evaluated (all levels) - shows the pruning
   long lattice_size = 0;       ///< candidates of the full search lattice (headings x offsets), what brute force scores
   double angular_step_rad = 0.0;  ///< heading step of the lattice used (the parameter, or derived from the scan)
+  /// match() only: the best pose lies on the border of the search window (an outermost offset in x or y, or an
+  /// outermost heading), so the window may not contain the score's peak: a better pose may lie just outside.
+  bool at_window_edge = false;
 };
 
 /// Branch-and-bound correlative matcher of one finished map (e.g. one submap). The map is copied into compact

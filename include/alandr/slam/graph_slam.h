@@ -6,15 +6,15 @@
 // motion, and a new submap becomes a node tied rigidly to the scan that started it; (3) every loop_search_every-th
 // node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton, in
 // every finished submap that shares no scan with an active one and holds a scan taken within loop_search_distance_m
-// of the node's optimised pose; a match scoring at least loop_min_score that fixes both directions of translation
-// becomes a loop-closure edge with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at
-// finish()) the graph is optimised with Ceres (pose_graph.h), the first submap held where the start pose put it, so
-// that map = world when the start pose is known. The pose of a scan in the map is its node's (or the last node's)
-// optimised pose composed with the front end's motion since. Results are returned, never printed.
-// Threads: one caller. With background = true the loop-closure search and the optimisation (steps 3-4) run in a
-// thread of their own, on a copy of the graph, and their result is taken in when it is done (slam_node); with false
-// (slam_bench, the tests) they run inside update(), so that a run is repeatable to the bit. The reasons for these
-// rules, with figures: docs/slam.md.
+// of the node's optimised pose (the scan thinned to loop_point_spacing_m); a match scoring at least loop_min_score,
+// inside the search window (not on its border) and fixing both directions of translation becomes a loop-closure edge
+// with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at finish()) the graph is optimised
+// with Ceres (pose_graph.h), the first submap held where the start pose put it, so that map = world when the start pose
+// is known. The pose of a scan in the map is its node's (or the last node's) optimised pose composed with the front
+// end's motion since. Results are returned, never printed. Threads: one caller. With background = true the loop-closure
+// search and the optimisation (steps 3-4) run in a thread of their own, on a copy of the graph, and their result is
+// taken in when it is done (slam_node); with false (slam_bench, the tests) they run inside update(), so that a run is
+// repeatable to the bit. The reasons for these rules, with figures: docs/slam.md.
 #ifndef ALANDR_SLAM_GRAPH_SLAM_H
 #define ALANDR_SLAM_GRAPH_SLAM_H
 

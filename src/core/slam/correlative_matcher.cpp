@@ -270,7 +270,16 @@ CorrelativeMatch CorrelativeMatcher::match(const std::vector<Eigen::Vector2d>& p
   lattice.max_x = lattice.max_y = n;
   lattice.translation = Eigen::Vector2d(seed.x, seed.y);
   lattice.not_found_pose = seed;
-  return search(points_base, lattice);
+  CorrelativeMatch m = search(points_base, lattice);
+  if (m.found)
+  {
+    // The lattice offsets of the best pose, recovered from it (the search stores them as integers).
+    const double r = limits_.resolution();
+    const long i = std::lround((m.pose.x - seed.x) / r), j = std::lround((m.pose.y - seed.y) / r);
+    const long k = std::lround(normalizeAngle(m.pose.theta - seed.theta) / lattice.angular_step);
+    m.at_window_edge = (n > 0 && (std::abs(i) == n || std::abs(j) == n)) || (k_max > 0 && std::abs(k) == k_max);
+  }
+  return m;
 }
 
 CorrelativeMatch CorrelativeMatcher::matchGlobal(const std::vector<Eigen::Vector2d>& points_base) const

@@ -304,9 +304,9 @@ void GraphSlam::searchLoops(const Job& job)
   for (const Candidate& c : candidates)
   {
     const CorrelativeMatch m = c.matcher->match(sparse, c.seed);
-    if (!m.found)
+    if (!m.found || m.at_window_edge)
     {
-      continue;
+      continue;  // on the window's border the best pose may be a slope rising out of it, not a peak
     }
     // The lattice pose refined on the finest level; the refined match's covariance (large along a corridor, where
     // the scan cannot say how far along it is) plus the closure's own uncertainty becomes the edge's: an ambiguous
