@@ -57,7 +57,7 @@ loop_min_eigen_ratio: 0.05        # a closure must fix both directions of transl
 loop_sigma_m: 0.05                # m
 loop_sigma_rad: 0.02              # rad
 loop_huber_scale: 1.0             # standard deviations
-loop_max_chi2: 16.0
+loop_max_chi2: 16.0               # a closure above this after an optimisation is switched off
 local_sigma_m: 0.02               # m
 local_sigma_rad: 0.005            # rad
 optimize_every: 20                # graph nodes between optimisations

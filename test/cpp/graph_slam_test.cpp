@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // GraphSlam: a lap of a ring corridor with a wheel slip where the lidar cannot see it, so the front end alone comes
-// back 1.6 m off the start; loop closure brings it back, inside update() and in the background. Also: no
-// submaps = the front end alone (same poses, no graph work), the composed map (kept summed between calls: the same
-// as composed at once), a reset on a time jump.
+// back 1.6 m off the start; loop closure brings it back, inside update() and in the background, and a false closure
+// offered on purpose is switched off. Also: no submaps = the front end alone (same poses, no graph work), the
+// composed map (kept summed between calls: the same as composed at once), a reset on a time jump.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <vector>
 
 #include "alandr/slam/graph_slam.h"
@@ -158,6 +160,47 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
   EXPECT_LE(rmse(with.final_poses, d.truth), rmse(without.final_poses, d.truth));
   // The pose given out after the closure is corrected too, not only the final trajectory.
   EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
+}
+
+TEST(GraphSlam, AFalseClosureOfferedOnPurposeIsOutVoted)
+{
+  // The lap above; in the middle of the east straight, before the slip, a closure is offered that puts the robot
+  // 3 m south of where it is, in the first submap. The lap's own closures and the front end's edges out-vote it
+  // under the closures' Huber loss: the trajectory stays where the lap without it puts it.
+  const Drive d = lap(4.0);
+  const SlamParams p = ringParams();
+  const LapResult honest = run(p, d);
+  GraphSlam slam(p);
+  EXPECT_FALSE(slam.addLoopClosure(0, Pose2D())) << "no scan node yet";
+  bool offered = false;
+  std::vector<Pose2D> online;
+  for (size_t i = 0; i < d.truth.size(); ++i)
+  {
+    online.push_back(slam.update(ringScan(d, i, 0.1 * static_cast<double>(i))).pose);
+    if (i == 240)
+    {
+      ASSERT_NEAR(d.truth[i].x, 9.0, 1e-9) << "on the east straight";
+      EXPECT_FALSE(slam.addLoopClosure(1000, d.truth[i])) << "no such submap";
+      const Pose2D wrong(d.truth[i].x, d.truth[i].y - 3.0, d.truth[i].theta);
+      offered = slam.addLoopClosure(0, wrong);
+    }
+  }
+  slam.finish();
+  ASSERT_TRUE(offered);
+  const std::vector<Pose2D> poses = slam.trajectory();
+  const alandr::slam::GraphSlamStats st = slam.stats();
+  double worst = 0.0;
+  for (size_t i = 0; i < poses.size(); ++i)
+  {
+    worst = std::max(worst, std::hypot(poses[i].x - honest.final_poses[i].x, poses[i].y - honest.final_poses[i].y));
+  }
+  std::cout << "false closure offered: largest difference to the honest lap " << worst << " m, RMSE "
+            << rmse(poses, d.truth) << " m (honest " << rmse(honest.final_poses, d.truth) << "), "
+            << st.rejected_closures << " of " << st.loop_closures
+            << " closures rejected (honest: " << honest.stats.rejected_closures << ")" << std::endl;
+  EXPECT_LT(worst, 0.05);
+  EXPECT_GT(st.rejected_closures, honest.stats.rejected_closures) << "the offered closure ends rejected";
+  EXPECT_LT(std::hypot(poses.back().x - d.truth.back().x, poses.back().y - d.truth.back().y), 0.15);
 }
 
 TEST(GraphSlam, InTheBackgroundTheLapIsClosedToo)

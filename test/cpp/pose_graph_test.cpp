@@ -300,6 +300,30 @@ TEST(PoseGraph, RobustLossesResistAWrongClosure)
   }
 }
 
+TEST(PoseGraph, AnEdgeSwitchedOffTakesNoPart)
+{
+  // The closed loop with the wrong closure of the test above, which then is switched off: the optimisation gives the
+  // poses of the loop without it, to the bit, and the edge's chi2 is still there to read.
+  const auto truth = rectangleTruth();
+  PoseGraph closed = odometryGraph(truth);
+  closed.addEdge(closure(truth, LAP_NODES - 1, 0));
+  closed.setFixed(0);
+  PoseGraph with_wrong = closed;
+  closed.optimize(PoseGraphOptions());
+  with_wrong.addEdge(closure(truth, 10, 42, Pose2D(0.0, -3.0, 0.0)));
+  EXPECT_TRUE(with_wrong.edgeEnabled(with_wrong.edges() - 1));
+  with_wrong.setEdgeEnabled(with_wrong.edges() - 1, false);
+  EXPECT_FALSE(with_wrong.edgeEnabled(with_wrong.edges() - 1));
+  with_wrong.optimize(PoseGraphOptions());
+  for (size_t i = 0; i < closed.nodes(); ++i)
+  {
+    EXPECT_EQ(with_wrong.pose(static_cast<int>(i)).x, closed.pose(static_cast<int>(i)).x) << "node " << i;
+    EXPECT_EQ(with_wrong.pose(static_cast<int>(i)).y, closed.pose(static_cast<int>(i)).y) << "node " << i;
+  }
+  EXPECT_GT(with_wrong.edgeChi2(with_wrong.edges() - 1), 100.0) << "3 m off at 0.05 m";
+  expectThrowNaming([&] { with_wrong.setEdgeEnabled(with_wrong.edges(), false); }, "unknown edge");
+}
+
 TEST(PoseGraph, FixedNodesDoNotMove)
 {
   const auto truth = rectangleTruth();

@@ -10,11 +10,12 @@
 // inside the search window (not on its border) and fixing both directions of translation becomes a loop-closure edge
 // with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at finish()) the graph is optimised
 // with Ceres (pose_graph.h), the first submap held where the start pose put it, so that map = world when the start pose
-// is known. The pose of a scan in the map is its node's (or the last node's) optimised pose composed with the front
-// end's motion since. Results are returned, never printed. Threads: one caller. With background = true the loop-closure
-// search and the optimisation (steps 3-4) run in a thread of their own, on a copy of the graph, and their result is
-// taken in when it is done (slam_node); with false (slam_bench, the tests) they run inside update(), so that a run is
-// repeatable to the bit. The reasons for these rules, with figures: docs/slam.md.
+// is known; a closure whose chi2 then exceeds loop_max_chi2 is switched off and the graph optimised again. The pose of
+// a scan in the map is its node's (or the last node's) optimised pose composed with the front end's motion since.
+// Results are returned, never printed. Threads: one caller. With background = true the loop-closure search and the
+// optimisation (steps 3-4) run in a thread of their own, on a copy of the graph, and their result is taken in when it
+// is done (slam_node); with false (slam_bench, the tests) they run inside update(), so that a run is repeatable to the
+// bit. The reasons for these rules, with figures: docs/slam.md.
 #ifndef ALANDR_SLAM_GRAPH_SLAM_H
 #define ALANDR_SLAM_GRAPH_SLAM_H
 
@@ -43,7 +44,7 @@ struct GraphSlamStats
   int submaps = 0;            ///< submaps started
   int loop_searches = 0;      ///< node x submap searches run
   int loop_closures = 0;      ///< closures accepted into the graph
-  int rejected_closures = 0;  ///< closures whose residual after the last optimisation exceeds loop_max_chi2
+  int rejected_closures = 0;  ///< closures switched off, or above loop_max_chi2 after the last optimisation
   int optimisations = 0;
   int map_placements = 0;             ///< finished submaps summed into the composed map, or moved in it (composeMap)
   double backend_cpu_ms_total = 0.0;  ///< matcher set-up, search and optimisation: CPU time of the thread doing them
@@ -70,6 +71,12 @@ public:
   /// Waits for the background work, then optimises the graph once more if closures came since the last
   /// optimisation. The poses returned by trajectory() are then final.
   void finish();
+  /// Offers a loop closure found outside the search (a place recogniser, an operator): the newest scan node's base
+  /// pose in finished submap 'submap', given in the SLAM-frame coordinates that submap's cells are placed in (as the
+  /// search's matches are). It gets loop_sigma_m / loop_sigma_rad and the closures' robust loss, so a wrong one is
+  /// out-voted as a searched one is, and it is optimised with the next closures (at finish() at the latest).
+  /// Returns false, adding nothing, when there is no scan node yet or submap is not a finished submap's id.
+  bool addLoopClosure(int submap, const Pose2D& pose);
 
   /// Clears the map and the graph; the next scan starts a new map at 'pose' (the poses so far are forgotten).
   void reset(const Pose2D& pose);
@@ -154,6 +161,8 @@ private:
   void run(const Job& job);
   void buildMatcher(int submap);
   void searchLoops(const Job& job);
+  /// Adds a robust closure edge and counts it (called with the mutex held).
+  void addClosureEdge(const PoseGraphEdge& edge);
   void optimise();
   void waitIdle();
   void work();

@@ -89,7 +89,7 @@ struct SlamParams
   double loop_sigma_m = 0.05;      ///< standard deviation given to a closure's translation
   double loop_sigma_rad = 0.02;    ///< ... and to its rotation
   double loop_huber_scale = 1.0;   ///< closures' Huber loss, in standard deviations
-  double loop_max_chi2 = 16.0;     ///< a closure whose residual ends above this counts as rejected
+  double loop_max_chi2 = 16.0;     ///< a closure whose chi2 ends an optimisation above this is switched off
   double local_sigma_m = 0.02;     ///< standard deviation of the front end's edges (translation)
   double local_sigma_rad = 0.005;  ///< ... (rotation)
   int optimize_every = 20;         ///< graph nodes between optimisations (0: only at finish)

@@ -97,6 +97,10 @@ public:
   /// Whitened squared residual e^T information e of edge i at the current poses, before any robust loss. Compare it
   /// with loss_scale^2 to tell a closure the loss has down-weighted (a rejected one) from an accepted one.
   double edgeChi2(size_t i) const;
+  /// An edge switched off stays in the graph (edgeChi2 still answers) but no longer takes part in optimize().
+  /// Throws std::invalid_argument when i >= edges().
+  void setEdgeEnabled(size_t i, bool enabled);
+  bool edgeEnabled(size_t i) const;
 
 private:
   void checkNode(int node, const char* what) const;
@@ -104,6 +108,7 @@ private:
   std::vector<Pose2D> poses_;
   std::vector<bool> fixed_;
   std::vector<PoseGraphEdge> edges_;
+  std::vector<bool> enabled_;
   std::vector<Eigen::Matrix3d> sqrt_information_;  ///< per edge: S with S^T S = information (S = L^T, LLT)
 };
 }  // namespace slam

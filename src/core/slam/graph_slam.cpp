@@ -329,11 +329,35 @@ void GraphSlam::searchLoops(const Job& job)
   stats_.loop_searches += static_cast<int>(candidates.size());
   for (const PoseGraphEdge& edge : closures)
   {
-    graph_.addEdge(edge);
-    closure_edges_.push_back(graph_.edges() - 1);
-    pending_closures_.push_back(graph_.edges() - 1);
-    ++stats_.loop_closures;
+    addClosureEdge(edge);
   }
+}
+
+void GraphSlam::addClosureEdge(const PoseGraphEdge& edge)
+{
+  graph_.addEdge(edge);
+  closure_edges_.push_back(graph_.edges() - 1);
+  pending_closures_.push_back(graph_.edges() - 1);
+  ++stats_.loop_closures;
+}
+
+bool GraphSlam::addLoopClosure(int submap, const Pose2D& pose)
+{
+  const int first_active = front_end_.activeSubmaps().front()->id;  // submaps before it are finished
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (last_scan_node_ < 0 || submap < 0 || submap >= first_active || submap >= static_cast<int>(submaps_.size()))
+  {
+    return false;
+  }
+  const SubmapEntry& e = submaps_[static_cast<size_t>(submap)];
+  PoseGraphEdge edge;
+  edge.from = e.node;
+  edge.to = last_scan_node_;
+  edge.relative = between(e.submap->origin, pose);
+  edge.information = information(params_.loop_sigma_m, params_.loop_sigma_rad);
+  edge.robust = true;
+  addClosureEdge(edge);
+  return true;
 }
 
 bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at) const
@@ -354,14 +378,35 @@ void GraphSlam::optimise()
   PoseGraph copy;
   size_t optimised_closures = 0;
   int anchor = -1;
+  std::vector<size_t> closures;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     copy = graph_;
     optimised_closures = pending_closures_.size();
     anchor = last_scan_node_;
+    closures = closure_edges_;
   }
   copy.optimize(graph_options_);
+  // A closure the others out-vote ends far from what it measured (the robust loss only bounds its pull): it is
+  // switched off, and the graph is optimised again without it (once per optimisation; it stays off).
+  std::vector<size_t> dropped;
+  for (size_t i : closures)
+  {
+    if (copy.edgeEnabled(i) && copy.edgeChi2(i) > params_.loop_max_chi2)
+    {
+      copy.setEdgeEnabled(i, false);
+      dropped.push_back(i);
+    }
+  }
+  if (!dropped.empty())
+  {
+    copy.optimize(graph_options_);
+  }
   std::lock_guard<std::mutex> lock(mutex_);
+  for (size_t i : dropped)
+  {
+    graph_.setEdgeEnabled(i, false);
+  }
   const Pose2D correction = compose(copy.pose(anchor), inverse(graph_.pose(anchor)));
   for (size_t i = 0; i < graph_.nodes(); ++i)
   {
@@ -372,9 +417,9 @@ void GraphSlam::optimise()
                           pending_closures_.begin() + static_cast<std::ptrdiff_t>(optimised_closures));
   ++stats_.optimisations;
   optimised_ = true;
-  stats_.rejected_closures =
-      static_cast<int>(std::count_if(closure_edges_.begin(), closure_edges_.end(),
-                                     [this](size_t i) { return graph_.edgeChi2(i) > params_.loop_max_chi2; }));
+  stats_.rejected_closures = static_cast<int>(
+      std::count_if(closure_edges_.begin(), closure_edges_.end(),
+                    [this](size_t i) { return !graph_.edgeEnabled(i) || graph_.edgeChi2(i) > params_.loop_max_chi2; }));
 }
 
 void GraphSlam::waitIdle()

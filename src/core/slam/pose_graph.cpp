@@ -230,6 +230,7 @@ void PoseGraph::addEdge(const PoseGraphEdge& edge)
     sqrt_information = lambda.cwiseMax(0.0).cwiseSqrt().asDiagonal() * eigen.eigenvectors().transpose();
   }
   edges_.push_back(edge);
+  enabled_.push_back(true);
   sqrt_information_.push_back(sqrt_information);
 }
 
@@ -271,6 +272,18 @@ size_t PoseGraph::nodes() const
 size_t PoseGraph::edges() const
 {
   return edges_.size();
+}
+
+void PoseGraph::setEdgeEnabled(size_t i, bool enabled)
+{
+  edge(i);  // throws on an unknown edge
+  enabled_[i] = enabled;
+}
+
+bool PoseGraph::edgeEnabled(size_t i) const
+{
+  edge(i);
+  return enabled_[i];
 }
 
 const PoseGraphEdge& PoseGraph::edge(size_t i) const
@@ -332,6 +345,10 @@ PoseGraphSummary PoseGraph::optimize(const PoseGraphOptions& options)
   }
   for (size_t i = 0; i < edges_.size(); ++i)
   {
+    if (!enabled_[i])
+    {
+      continue;
+    }
     const PoseGraphEdge& e = edges_[i];
     auto* cost =
         new ceres::AutoDiffCostFunction<EdgeResidual, 3, 3, 3>(new EdgeResidual(e.relative, sqrt_information_[i]));
