@@ -73,8 +73,8 @@ public:
   void finish();
   /// Offers a loop closure found outside the search (a place recogniser, an operator): the newest scan node's base
   /// pose in finished submap 'submap', given in the SLAM-frame coordinates that submap's cells are placed in (as the
-  /// search's matches are). It gets loop_sigma_m / loop_sigma_rad and the closures' robust loss, so a wrong one is
-  /// out-voted as a searched one is, and it is optimised with the next closures (at finish() at the latest).
+  /// search's matches are). It gets loop_sigma_m / loop_sigma_rad and the closures' robust loss, and a wrong one is
+  /// switched off as a searched one is; it is optimised with the next closures (at finish() at the latest).
   /// Returns false, adding nothing, when there is no scan node yet or submap is not a finished submap's id.
   bool addLoopClosure(int submap, const Pose2D& pose);
 

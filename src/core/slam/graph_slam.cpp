@@ -417,9 +417,8 @@ void GraphSlam::optimise()
                           pending_closures_.begin() + static_cast<std::ptrdiff_t>(optimised_closures));
   ++stats_.optimisations;
   optimised_ = true;
-  stats_.rejected_closures = static_cast<int>(
-      std::count_if(closure_edges_.begin(), closure_edges_.end(),
-                    [this](size_t i) { return !graph_.edgeEnabled(i) || graph_.edgeChi2(i) > params_.loop_max_chi2; }));
+  auto rejected = [this](size_t i) { return !graph_.edgeEnabled(i) || graph_.edgeChi2(i) > params_.loop_max_chi2; };
+  stats_.rejected_closures = static_cast<int>(std::count_if(closure_edges_.begin(), closure_edges_.end(), rejected));
 }
 
 void GraphSlam::waitIdle()
