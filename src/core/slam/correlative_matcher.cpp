@@ -105,6 +105,7 @@ struct CorrelativeMatcher::Lattice
   int min_x = 0, max_x = 0, min_y = 0, max_y = 0;  ///< offsets, inclusive
   double angular_step = 0.0;
   Pose2D not_found_pose;
+  bool window = false;  ///< match()'s window around a seed: its border is an edge (CorrelativeMatch::at_window_edge)
 };
 
 CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const CorrelativeMatcherParams& params)
@@ -270,16 +271,8 @@ CorrelativeMatch CorrelativeMatcher::match(const std::vector<Eigen::Vector2d>& p
   lattice.max_x = lattice.max_y = n;
   lattice.translation = Eigen::Vector2d(seed.x, seed.y);
   lattice.not_found_pose = seed;
-  CorrelativeMatch m = search(points_base, lattice);
-  if (m.found)
-  {
-    // The lattice offsets of the best pose, recovered from it (the search stores them as integers).
-    const double r = limits_.resolution();
-    const long i = std::lround((m.pose.x - seed.x) / r), j = std::lround((m.pose.y - seed.y) / r);
-    const long k = std::lround(normalizeAngle(m.pose.theta - seed.theta) / lattice.angular_step);
-    m.at_window_edge = (n > 0 && (std::abs(i) == n || std::abs(j) == n)) || (k_max > 0 && std::abs(k) == k_max);
-  }
-  return m;
+  lattice.window = true;
+  return search(points_base, lattice);
 }
 
 CorrelativeMatch CorrelativeMatcher::matchGlobal(const std::vector<Eigen::Vector2d>& points_base) const
@@ -370,6 +363,13 @@ CorrelativeMatch CorrelativeMatcher::search(const std::vector<Eigen::Vector2d>& 
     const double r = limits_.resolution();
     result.pose = Pose2D(lattice.translation.x() + best.dx * r, lattice.translation.y() + best.dy * r,
                          lattice.headings[static_cast<size_t>(best.heading)]);
+    if (lattice.window)
+    {
+      const bool offsets = lattice.max_x > lattice.min_x && (best.dx == lattice.min_x || best.dx == lattice.max_x ||
+                                                             best.dy == lattice.min_y || best.dy == lattice.max_y);
+      const int last = static_cast<int>(lattice.headings.size()) - 1;
+      result.at_window_edge = offsets || (last > 0 && (best.heading == 0 || best.heading == last));
+    }
   }
   return result;
 }
