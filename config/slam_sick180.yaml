@@ -50,7 +50,9 @@ loop_closure: true
 loop_search_every: 3              # graph nodes between searches
 loop_search_distance_m: 4.0       # m: finished submaps with a scan this close are searched
 loop_linear_window_m: 2.0         # m
-loop_angular_window_rad: 0.5236   # rad
+loop_angular_window_rad: 0.7      # rad
+loop_window_growth_per_m: 0.05    # m of window per m travelled since the last closure (0: fixed windows)
+loop_window_max_scale: 2.0        # the windows grow to at most this times the above
 loop_min_score: 0.55
 loop_point_spacing_m: 0.2         # m: the search scores the scan thinned to points this far apart
 loop_min_eigen_ratio: 0.05        # a closure must fix both directions of translation

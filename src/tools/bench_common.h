@@ -24,10 +24,10 @@ using alandr::threadCpuSeconds;  // the thread CPU timer of the per-scan figures
 /// Makes `dir` (one level) and writes dir/trajectory.csv: scan,t,x,y,theta, one row per pose, 6 decimals.
 /// Throws std::runtime_error naming the file when it cannot be written.
 inline void writeTrajectoryCsv(const std::string& dir, const std::vector<double>& stamps,
-                               const std::vector<Pose2D>& poses)
+                               const std::vector<Pose2D>& poses, const std::string& name = "trajectory.csv")
 {
   mkdir(dir.c_str(), 0755);
-  const std::string path = dir + "/trajectory.csv";
+  const std::string path = dir + "/" + name;
   std::ofstream csv(path);
   if (!csv)
   {

@@ -13,7 +13,8 @@
 // loop_searches, loop_closures, rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total
 // (getrusage: every thread, reading excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines
 // the reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets
-// trajectory.csv (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order) and map.png
+// trajectory.csv (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order),
+// trajectory_online.csv (the same columns, the pose as given out at each scan) and map.png
 // (the submaps composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up).
 // The reference is a CARMEN log's corrected poses, or /ground_truth in a bag. --map-every N composes the map (as
 // slam_node does for /map) after every N-th scan, outside the front end's time, and adds map_compositions,
@@ -314,6 +315,7 @@ int main(int argc, char** argv)
         stamps.push_back(b.stamp);
       }
       alandr::tools::writeTrajectoryCsv(out_dir, stamps, est);
+      alandr::tools::writeTrajectoryCsv(out_dir, stamps, online, "trajectory_online.csv");
       writeMapPng(s, out_dir + "/map.png");
     }
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -345,6 +347,7 @@ int main(int argc, char** argv)
               << ", \"map_grown\": " << grown << ", \"submaps\": " << g.submaps << ", \"graph_nodes\": " << g.nodes
               << ", \"loop_searches\": " << g.loop_searches << ", \"loop_closures\": " << g.loop_closures
               << ", \"rejected_closures\": " << g.rejected_closures << ", \"optimisations\": " << g.optimisations
+              << ", \"loop_window_max_m\": " << jsonNumber(g.loop_window_max_m)
               << ", \"backend_cpu_ms_total\": " << jsonNumber(g.backend_cpu_ms_total)
               << ", \"cpu_ms_per_scan_total\": " << jsonNumber(cpu_ms_total / static_cast<double>(scans.size()))
               << compose_json.str() << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;

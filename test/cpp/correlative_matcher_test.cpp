@@ -228,6 +228,20 @@ TEST(CorrelativeMatcher, APoseBeyondTheWindowIsFlaggedWhereItsBestLiesOnTheBorde
   const CorrelativeMatch turned = narrow.match(points, Pose2D(truth.x, truth.y, truth.theta + alandr::deg2rad(40.0)));
   ASSERT_TRUE(turned.found);
   EXPECT_TRUE(turned.at_window_edge) << turned.pose.theta;
+  // Windows given to match() instead of the params' (GraphSlam widens them with the travel): the same search as a
+  // matcher built with those windows.
+  params.linear_window_m = 0.3;
+  const CorrelativeMatcher wide(*grid, params);
+  const CorrelativeMatch by_params = wide.match(points, seed);
+  const CorrelativeMatch by_call = narrow.match(points, seed, 0.3, params.angular_window_rad);
+  EXPECT_TRUE(by_call.at_window_edge);
+  EXPECT_EQ(by_call.pose.x, by_params.pose.x);
+  EXPECT_EQ(by_call.pose.y, by_params.pose.y);
+  EXPECT_EQ(by_call.pose.theta, by_params.pose.theta);
+  EXPECT_EQ(by_call.score, by_params.score);
+  EXPECT_EQ(by_call.lattice_size, by_params.lattice_size);
+  EXPECT_THROW(narrow.match(points, seed, -1.0, 0.1), std::invalid_argument);
+  EXPECT_THROW(narrow.match(points, seed, 1.0, 4.0), std::invalid_argument);
 }
 
 TEST(CorrelativeMatcher, CellValuesAreQuantisedProbabilitiesAndUnknownCellsCountLow)

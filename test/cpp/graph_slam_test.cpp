@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // GraphSlam: a lap of a ring corridor with a wheel slip where the lidar cannot see it, so the front end alone comes
-// back 1.6 m off the start; loop closure brings it back, inside update() and in the background, and a false closure
-// offered on purpose is switched off. Also: no submaps = the front end alone (same poses, no graph work), the
+// back 1.6 m off the start; loop closure brings it back, inside update() and in the background, with a slip beyond
+// the base search window too (the window grows with the travel since the last closure), and a false closure offered
+// on purpose is switched off. Also: no submaps = the front end alone (same poses, no graph work), the
 // composed map (kept summed between calls: the same as composed at once), a reset on a time jump.
 #include <gtest/gtest.h>
 
@@ -41,10 +42,10 @@ struct Drive
 
 /// Around the ring counter-clockwise from the south-west corner, 0.1 m per scan on the straights and 10 deg turns in
 /// place at the corners, then 'extra_m' past the start. The odometry reports 3 % more translation than driven, and
-/// in the middle of the north straight, where the lidar sees only the two side walls, a 1.5 m step that was not
+/// in the middle of the north straight, where the lidar sees only the two side walls, a 'slip_m' step that was not
 /// driven (a wheel slip reported as motion): the front end cannot see it and is off by that much for the rest of
 /// the lap.
-Drive lap(double extra_m)
+Drive lap(double extra_m, double slip_m = 1.5)
 {
   Drive d;
   const std::vector<Eigen::Vector2d> corners = {{-9, -5}, {9, -5}, {9, 5}, {-9, 5}, {-9, -5}};
@@ -53,7 +54,7 @@ Drive lap(double extra_m)
   {
     truth = compose(truth, step_true);
     const bool slip = d.truth.size() == 400;
-    odom = compose(odom, Pose2D(step_true.x * 1.03 + (slip ? 1.5 : 0.0), step_true.y, step_true.theta));
+    odom = compose(odom, Pose2D(step_true.x * 1.03 + (slip ? slip_m : 0.0), step_true.y, step_true.theta));
     d.truth.push_back(truth);
     d.odom.push_back(odom);
   };
@@ -160,6 +161,28 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
   EXPECT_LE(rmse(with.final_poses, d.truth), rmse(without.final_poses, d.truth));
   // The pose given out after the closure is corrected too, not only the final trajectory.
   EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
+}
+
+TEST(GraphSlam, TheSearchWindowGrowsWithTheTravelSinceTheLastClosure)
+{
+  // A 2 m slip: with the odometry's 3 % the start lies outside the base window (+- 2 m) when the robot comes back
+  // to it. The window grows from the last closure (a local one, at the north-east corner) to about 3.4 m there.
+  const Drive d = lap(4.0, 2.0);
+  SlamParams fixed = ringParams();
+  fixed.loop_window_growth_per_m = 0.0;
+  const LapResult narrow = run(fixed, d);
+  const LapResult growing = run(ringParams(), d);
+  auto end_error = [&d](const LapResult& r)
+  { return std::hypot(r.final_poses.back().x - d.truth.back().x, r.final_poses.back().y - d.truth.back().y); };
+  std::cout << "2 m slip: fixed window end " << end_error(narrow) << " m (" << narrow.stats.loop_closures
+            << " closures); growing window end " << end_error(growing) << " m (" << growing.stats.loop_closures
+            << " closures, window up to " << growing.stats.loop_window_max_m << " m)" << std::endl;
+  EXPECT_GT(end_error(narrow), 1.5);
+  EXPECT_DOUBLE_EQ(narrow.stats.loop_window_max_m, fixed.loop_linear_window_m);
+  EXPECT_GT(growing.stats.loop_window_max_m, 3.0);
+  EXPECT_LE(growing.stats.loop_window_max_m, 2.0 * fixed.loop_linear_window_m);  // loop_window_max_scale
+  EXPECT_GT(growing.stats.loop_closures, 0);
+  EXPECT_LT(end_error(growing), 0.15);
 }
 
 TEST(GraphSlam, AFalseClosureOfferedOnPurposeIsOutVoted)

@@ -87,6 +87,9 @@ public:
   /// score = 0 (the pruning never evaluates the poses below min_score, so their best is not known). No points: not
   /// found.
   CorrelativeMatch match(const std::vector<Eigen::Vector2d>& points_base, const Pose2D& seed) const;
+  /// The same with other windows than the params' (validated as they are: linear >= 0, angular in [0, pi]).
+  CorrelativeMatch match(const std::vector<Eigen::Vector2d>& points_base, const Pose2D& seed, double linear_window_m,
+                         double angular_window_rad) const;
 
   /// Global mode (no prior, e.g. relocalisation): the whole grid, every heading. Lattice: headings k * 2 pi / M,
   /// k = 0 .. M-1, M = ceil(2 pi / step) (step as in match()); positions the centres of all cells of limits(). The

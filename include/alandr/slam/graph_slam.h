@@ -46,6 +46,7 @@ struct GraphSlamStats
   int loop_closures = 0;      ///< closures accepted into the graph
   int rejected_closures = 0;  ///< closures switched off, or above loop_max_chi2 after the last optimisation
   int optimisations = 0;
+  double loop_window_max_m = 0.0;     ///< widest linear search window used (loop_window_growth_per_m)
   int map_placements = 0;             ///< finished submaps summed into the composed map, or moved in it (composeMap)
   double backend_cpu_ms_total = 0.0;  ///< matcher set-up, search and optimisation: CPU time of the thread doing them
 };
@@ -150,8 +151,8 @@ private:
   /// Grows composed_ to cover 'box' (map frame), then sums in or moves the finished submaps below 'first_active'.
   void updateComposed(int first_active, const std::vector<Pose2D>& to_map, const Eigen::AlignedBox2d& box) const;
   void clearGraph();
-  /// True when one of the submap's scans was taken within loop_search_distance_m of 'at' (map frame, optimised).
-  bool passedNear(const SubmapEntry& e, const Pose2D& at) const;
+  /// True when one of the submap's scans was taken within 'distance' of 'at' (map frame, optimised).
+  bool passedNear(const SubmapEntry& e, const Pose2D& at, double distance) const;
   /// Map pose of a SLAM-frame pose, as node 'node' (optimised) and the front end's motion from it place it.
   Pose2D predictFromNode(int node, const Pose2D& local) const;
 
@@ -181,6 +182,8 @@ private:
   PoseGraph graph_;
   std::deque<SubmapEntry> submaps_;  ///< by submap id (a deque: entries stay in place as it grows)
   std::vector<Pose2D> node_local_;   ///< front-end pose of each graph node (SLAM frame); submap nodes: their origin
+  std::vector<double> node_travel_;  ///< the front end's path length up to each graph node (m)
+  int last_closure_node_ = -1;       ///< newest scan node of a closure since the last reset
   std::vector<ScanPose> scans_;
   int last_scan_node_ = -1;
   bool optimised_ = false;                ///< the graph was optimised since the last reset: map and SLAM frame differ

@@ -76,13 +76,17 @@ struct SlamParams
   int submap_scans = 0;   ///< map updates between submap starts (each submap gets twice this); 0 = one map (hector)
   int submap_size = 512;  ///< cells per side of a new submap, centred on the robot (it grows as the map does)
   // Back end (graph_slam.h, not in hector): loop closure and the pose graph; needs submap_scans > 0
-  bool loop_closure = true;                 ///< search finished submaps for loop closures
-  int loop_search_every = 3;                ///< graph nodes between two searches (1: every node)
-  double loop_search_distance_m = 4.0;      ///< finished submaps with a scan taken this close to the node are searched
-  double loop_linear_window_m = 2.0;        ///< search window +- this in x and y around the node's optimised pose
-  double loop_angular_window_rad = 0.5236;  ///< ... and +- this in heading
-  double loop_min_score = 0.55;             ///< mean cell probability a closure must reach
-  double loop_point_spacing_m = 0.2;        ///< the search scores the scan thinned to points this far apart (0: all)
+  bool loop_closure = true;              ///< search finished submaps for loop closures
+  int loop_search_every = 3;             ///< graph nodes between two searches (1: every node)
+  double loop_search_distance_m = 4.0;   ///< finished submaps with a scan taken this close to the node are searched
+  double loop_linear_window_m = 2.0;     ///< search window +- this in x and y around the node's optimised pose
+  double loop_angular_window_rad = 0.7;  ///< ... and +- this in heading
+  /// The windows grow with the travel since the last closure, as the drift does: the linear one by this many m per m
+  /// (0: fixed windows), the heading one in proportion, loop_search_distance_m by as much as the linear one
+  double loop_window_growth_per_m = 0.05;
+  double loop_window_max_scale = 2.0;  ///< ... up to this times the base windows
+  double loop_min_score = 0.55;        ///< mean cell probability a closure must reach
+  double loop_point_spacing_m = 0.2;   ///< the search scores the scan thinned to points this far apart (0: all)
   /// A closure's match must fix both directions of translation: the smaller eigenvalue of its Hessian's translation
   /// block at least this fraction of the larger (a corridor's two walls fix only one)
   double loop_min_eigen_ratio = 0.05;

@@ -257,16 +257,26 @@ double CorrelativeMatcher::scoreAt(const std::vector<Eigen::Vector2d>& points_ba
 
 CorrelativeMatch CorrelativeMatcher::match(const std::vector<Eigen::Vector2d>& points_base, const Pose2D& seed) const
 {
+  return match(points_base, seed, params_.linear_window_m, params_.angular_window_rad);
+}
+
+CorrelativeMatch CorrelativeMatcher::match(const std::vector<Eigen::Vector2d>& points_base, const Pose2D& seed,
+                                           double linear_window_m, double angular_window_rad) const
+{
+  CorrelativeMatcherParams windows = params_;
+  windows.linear_window_m = linear_window_m;
+  windows.angular_window_rad = angular_window_rad;
+  windows.validate();
   Lattice lattice;
   lattice.angular_step = angularStep(points_base);
-  const int k_max = static_cast<int>(std::ceil(params_.angular_window_rad / lattice.angular_step - 1e-9));
+  const int k_max = static_cast<int>(std::ceil(angular_window_rad / lattice.angular_step - 1e-9));
   for (int k = -k_max; k <= k_max; ++k)
   {
     lattice.headings.push_back(normalizeAngle(seed.theta + k * lattice.angular_step));
   }
   // The small tolerance keeps a window that is a whole number of cells (1.0 m / 0.05 m) from gaining a cell by
   // rounding.
-  const int n = static_cast<int>(std::ceil(params_.linear_window_m / limits_.resolution() - 1e-9));
+  const int n = static_cast<int>(std::ceil(linear_window_m / limits_.resolution() - 1e-9));
   lattice.min_x = lattice.min_y = -n;
   lattice.max_x = lattice.max_y = n;
   lattice.translation = Eigen::Vector2d(seed.x, seed.y);

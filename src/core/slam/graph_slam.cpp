@@ -107,6 +107,8 @@ void GraphSlam::clearGraph()
   graph_ = PoseGraph();
   submaps_.clear();
   node_local_.clear();
+  node_travel_.clear();
+  last_closure_node_ = -1;
   closure_edges_.clear();
   pending_closures_.clear();
   const int placements = composed_.placements;
@@ -147,6 +149,7 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r)
       e.submap = active;
       e.node = graph_.addNode(predictFromNode(last_scan_node_, active->origin));
       node_local_.push_back(active->origin);
+      node_travel_.push_back(last_scan_node_ < 0 ? 0.0 : node_travel_[static_cast<size_t>(last_scan_node_)]);
       if (submaps_.empty())
       {
         graph_.setFixed(e.node);  // map = world: the first submap stays where the start pose put it
@@ -156,6 +159,13 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r)
     }
     n = graph_.addNode(predictFromNode(last_scan_node_, r.pose));
     node_local_.push_back(r.pose);
+    double travel = 0.0;
+    if (last_scan_node_ >= 0)
+    {
+      const size_t last = static_cast<size_t>(last_scan_node_);
+      travel = node_travel_[last] + translationNorm(between(node_local_[last], r.pose));
+    }
+    node_travel_.push_back(travel);
     ++stats_.nodes;
     for (int id : r.inserted_into)
     {
@@ -281,13 +291,26 @@ void GraphSlam::searchLoops(const Job& job)
     Pose2D seed;  ///< the node's pose in the submap's SLAM-frame coordinates, as the graph has it now
   };
   std::vector<Candidate> candidates;
+  double linear_window = params_.loop_linear_window_m, angular_window = params_.loop_angular_window_rad;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    // Drift grows with the travel since the last closure, and so do the windows (loop_window_growth_per_m).
+    const double travel =
+        node_travel_[static_cast<size_t>(job.id)] -
+        (last_closure_node_ < 0 ? 0.0 : node_travel_[static_cast<size_t>(std::min(last_closure_node_, job.id))]);
+    linear_window = std::min(linear_window + params_.loop_window_growth_per_m * travel,
+                             linear_window * params_.loop_window_max_scale);
+    if (params_.loop_linear_window_m > 0.0)
+    {
+      angular_window = std::min(M_PI, angular_window * linear_window / params_.loop_linear_window_m);
+    }
+    stats_.loop_window_max_m = std::max(stats_.loop_window_max_m, linear_window);
+    const double distance = params_.loop_search_distance_m + linear_window - params_.loop_linear_window_m;
     const Pose2D at = graph_.pose(job.id);
     for (int id = 0; id <= job.newest_searchable && id < static_cast<int>(submaps_.size()); ++id)
     {
       const SubmapEntry& e = submaps_[static_cast<size_t>(id)];
-      if (e.matcher && passedNear(e, at))
+      if (e.matcher && passedNear(e, at, distance))
       {
         candidates.push_back(
             {e.node, e.submap, e.matcher.get(), compose(e.submap->origin, between(graph_.pose(e.node), at))});
@@ -303,7 +326,7 @@ void GraphSlam::searchLoops(const Job& job)
   thinPoints(job.points, params_.loop_point_spacing_m, sparse);
   for (const Candidate& c : candidates)
   {
-    const CorrelativeMatch m = c.matcher->match(sparse, c.seed);
+    const CorrelativeMatch m = c.matcher->match(sparse, c.seed, linear_window, angular_window);
     if (!m.found || m.at_window_edge)
     {
       continue;  // on the window's border the best pose may be a slope rising out of it, not a peak
@@ -336,6 +359,7 @@ void GraphSlam::searchLoops(const Job& job)
 void GraphSlam::addClosureEdge(const PoseGraphEdge& edge)
 {
   graph_.addEdge(edge);
+  last_closure_node_ = std::max(last_closure_node_, edge.to);
   closure_edges_.push_back(graph_.edges() - 1);
   pending_closures_.push_back(graph_.edges() - 1);
   ++stats_.loop_closures;
@@ -360,9 +384,9 @@ bool GraphSlam::addLoopClosure(int submap, const Pose2D& pose)
   return true;
 }
 
-bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at) const
+bool GraphSlam::passedNear(const SubmapEntry& e, const Pose2D& at, double distance) const
 {
-  const double d2 = params_.loop_search_distance_m * params_.loop_search_distance_m;
+  const double d2 = distance * distance;
   return std::any_of(e.scan_nodes.begin(), e.scan_nodes.end(),
                      [&](int n)
                      {

@@ -62,6 +62,8 @@ void SlamParams::validate() const
   require(loop_linear_window_m >= 0.0, "loop_linear_window_m", loop_linear_window_m, "must be >= 0");
   require(loop_angular_window_rad >= 0.0 && loop_angular_window_rad <= M_PI, "loop_angular_window_rad",
           loop_angular_window_rad, "must be in [0, pi]");
+  require(loop_window_growth_per_m >= 0.0, "loop_window_growth_per_m", loop_window_growth_per_m, "must be >= 0");
+  require(loop_window_max_scale >= 1.0, "loop_window_max_scale", loop_window_max_scale, "must be >= 1");
   require(loop_min_score > 0.0 && loop_min_score <= 1.0, "loop_min_score", loop_min_score, "must be in (0, 1]");
   require(loop_point_spacing_m >= 0.0, "loop_point_spacing_m", loop_point_spacing_m, "must be >= 0");
   require(loop_min_eigen_ratio >= 0.0 && loop_min_eigen_ratio <= 1.0, "loop_min_eigen_ratio", loop_min_eigen_ratio,

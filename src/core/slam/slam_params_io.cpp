@@ -181,6 +181,8 @@ const std::map<std::string, Accessor>& accessors()
     dbl("loop_search_distance_m", &SlamParams::loop_search_distance_m);
     dbl("loop_linear_window_m", &SlamParams::loop_linear_window_m);
     dbl("loop_angular_window_rad", &SlamParams::loop_angular_window_rad);
+    dbl("loop_window_growth_per_m", &SlamParams::loop_window_growth_per_m);
+    dbl("loop_window_max_scale", &SlamParams::loop_window_max_scale);
     dbl("loop_min_score", &SlamParams::loop_min_score);
     dbl("loop_point_spacing_m", &SlamParams::loop_point_spacing_m);
     dbl("loop_min_eigen_ratio", &SlamParams::loop_min_eigen_ratio);
