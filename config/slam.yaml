@@ -24,5 +24,11 @@ prior_weight_trans_still: 1.0e7   # while the odometry says the robot stood or t
 match_max_correction_rad: 0.25    # rad; larger corrections of the odometry prediction are rejected
 match_rotation_search: 0.0        # rad; 10 Hz scans with good odometry need no extra heading seeds
 
+# Loop closure (submap_scans > 0): fixed windows. A 5 m lidar in a corridor sees repeated walls, and a window grown
+# with the travel takes matches of the wrong stretch (worlds/ring.yaml: 3 of 6 closures switched off, slam_loop.test
+# failed once in 1); the grown windows are for long-range real logs (config/slam_sick180.yaml)
+loop_window_growth_per_m: 0.0
+loop_angular_window_rad: 0.5236   # rad
+
 # Timing
 map_pub_period: 2.0               # s

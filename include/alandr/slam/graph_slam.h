@@ -6,7 +6,8 @@
 // motion, and a new submap becomes a node tied rigidly to the scan that started it; (3) every loop_search_every-th
 // node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton, in
 // every finished submap that shares no scan with an active one and holds a scan taken within loop_search_distance_m
-// of the node's optimised pose (the scan thinned to loop_point_spacing_m); a match scoring at least loop_min_score,
+// of the node's optimised pose (the scan thinned to loop_point_spacing_m; distance and search windows grow with the
+// travel since the last closure, loop_window_growth_per_m); a match scoring at least loop_min_score,
 // inside the search window (not on its border) and fixing both directions of translation becomes a loop-closure edge
 // with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at finish()) the graph is optimised
 // with Ceres (pose_graph.h), the first submap held where the start pose put it, so that map = world when the start pose
