@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -148,9 +149,10 @@ public:
 private:
   float probabilityOf(float logodds) const
   {
-    const int half = static_cast<int>(lut_.size() / 2);
+    const std::vector<float>& lut = *lut_;
+    const int half = static_cast<int>(lut.size() / 2);
     const int k = static_cast<int>(logodds * lut_scale_ + (logodds >= 0.0f ? 0.5f : -0.5f)) + half;
-    return lut_[static_cast<size_t>(std::min(static_cast<int>(lut_.size()) - 1, std::max(0, k)))];
+    return lut[static_cast<size_t>(std::min(static_cast<int>(lut.size()) - 1, std::max(0, k)))];
   }
   void setLogOdds(int index, Cell& c, float l);
   /// Free update of the cells from (x0, y0) up to, excluding, (x1, y1) (integrateRay's steps 1-2).
@@ -166,10 +168,9 @@ private:
   std::vector<float, HugePageAllocator<float>> match_;
   std::vector<float, HugePageAllocator<float>> field_sum_;  ///< smoothed field before saturation (smooth only)
   uint32_t scan_mark_ = 2;  ///< scan number << 1 (even; the low bit of a cell mark flags an end cell)
-  std::vector<float> lut_;  ///< probability by quantised log-odds
+  std::shared_ptr<const std::vector<float>> lut_;  ///< probability by quantised log-odds (shared by equal clamps)
   float lut_scale_;
-  float kernel_[5][5];          ///< smoothing kernel, see smooth_match_field
-  std::vector<float> sat_lut_;  ///< 1 - exp(-S) by quantised S
+  float kernel_[5][5];  ///< smoothing kernel, see smooth_match_field
 };
 }  // namespace grid
 }  // namespace alandr

@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <new>
 #include <stdexcept>
 
@@ -29,6 +31,44 @@ constexpr double SAT_GAIN = 3.0;  // a sparsely hit wall (S ~ 0.7) reads ~0.9, s
 float logit(double p)
 {
   return static_cast<float>(std::log(p / (1.0 - p)));
+}
+
+/// Probability by quantised log-odds, one table per clamp for every grid: its 2 * clamp * LUT_STEPS_PER_UNIT + 3 exp()
+/// calls were most of the construction of a small grid (0.2 ms per grid, three per new submap).
+std::shared_ptr<const std::vector<float>> probabilityTable(double clamp)
+{
+  static std::mutex mutex;
+  static std::map<double, std::shared_ptr<const std::vector<float>>> tables;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::shared_ptr<const std::vector<float>>& table = tables[clamp];
+  if (!table)
+  {
+    // One spare entry on each side: walkFree indexes the table without a bounds test.
+    const int half = static_cast<int>(std::ceil(clamp * LUT_STEPS_PER_UNIT)) + 1;
+    auto t = std::make_shared<std::vector<float>>(static_cast<size_t>(2 * half + 1));
+    for (int k = -half; k <= half; ++k)
+    {
+      const double l = static_cast<double>(k) / LUT_STEPS_PER_UNIT;
+      (*t)[static_cast<size_t>(k + half)] = static_cast<float>(1.0 - 1.0 / (1.0 + std::exp(l)));
+    }
+    table = t;
+  }
+  return table;
+}
+
+/// 1 - exp(-S) by quantised S (the smoothed field's saturation), built once.
+const std::vector<float>& saturationTable()
+{
+  static const std::vector<float> table = []
+  {
+    std::vector<float> t(static_cast<size_t>(SAT_MAX * SAT_STEPS) + 1);
+    for (size_t k = 0; k < t.size(); ++k)
+    {
+      t[k] = static_cast<float>(1.0 - std::exp(-SAT_GAIN * static_cast<double>(k) / SAT_STEPS));
+    }
+    return t;
+  }();
+  return table;
 }
 }  // namespace
 
@@ -94,11 +134,6 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams&
   {
     field_sum_.assign(n, 0.0f);
   }
-  sat_lut_.resize(static_cast<size_t>(SAT_MAX * SAT_STEPS) + 1);
-  for (size_t k = 0; k < sat_lut_.size(); ++k)
-  {
-    sat_lut_[k] = static_cast<float>(1.0 - std::exp(-SAT_GAIN * static_cast<double>(k) / SAT_STEPS));
-  }
   // Gaussian, sigma = 1 cell; sum over a straight line through the centre row = 1 so a wall reads about 1.
   double line = 0.0;
   for (int d = -2; d <= 2; ++d)
@@ -113,14 +148,7 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams&
     }
   }
   lut_scale_ = static_cast<float>(LUT_STEPS_PER_UNIT);
-  // One spare entry on each side: walkFree indexes the table without a bounds test.
-  const int half = static_cast<int>(std::ceil(params.logodds_clamp * LUT_STEPS_PER_UNIT)) + 1;
-  lut_.resize(static_cast<size_t>(2 * half + 1));
-  for (int k = -half; k <= half; ++k)
-  {
-    const double l = static_cast<double>(k) / LUT_STEPS_PER_UNIT;
-    lut_[static_cast<size_t>(k + half)] = static_cast<float>(1.0 - 1.0 / (1.0 + std::exp(l)));
-  }
+  lut_ = probabilityTable(params.logodds_clamp);
 }
 
 void OccupancyGrid::beginScan()
@@ -162,8 +190,9 @@ void OccupancyGrid::splat(int index, float delta)
 {
   const int sx = limits_.sizeX(), sy = limits_.sizeY();
   const int x = index % sx, y = index / sx;
-  const float* sat = sat_lut_.data();
-  const float sat_max = static_cast<float>(sat_lut_.size() - 1);
+  const std::vector<float>& sat_table = saturationTable();
+  const float* sat = sat_table.data();
+  const float sat_max = static_cast<float>(sat_table.size() - 1);
   // The kernel window clipped to the grid once, so that the cell loop has no bounds test.
   const int dx_lo = std::max(-2, -x), dx_hi = std::min(2, sx - 1 - x);
   const int dy_lo = std::max(-2, -y), dy_hi = std::min(2, sy - 1 - y);
@@ -270,7 +299,7 @@ void OccupancyGrid::walkFree(int x0, int y0, int x1, int y1)
   const float l_free = l_free_, lut_scale = lut_scale_;
   // |l| <= clamp here, and the table has a spare entry beyond round(clamp * lut_scale) on each side, so the index
   // needs no bounds test (probabilityOf's rounding: half away from zero).
-  const float* lut_mid = lut_.data() + lut_.size() / 2;
+  const float* lut_mid = lut_->data() + lut_->size() / 2;
   const uint32_t mark = scan_mark_;
   Cell* cells = cells_.data();
   float* match = match_.data();
