@@ -21,7 +21,8 @@ namespace tools
 {
 using alandr::threadCpuSeconds;  // the thread CPU timer of the per-scan figures
 
-/// Makes `dir` (one level) and writes dir/trajectory.csv: scan,t,x,y,theta, one row per pose, 6 decimals.
+/// Makes `dir` (one level) and writes dir/name (trajectory.csv by default): scan,t,x,y,theta, one row per pose,
+/// 6 decimals.
 /// Throws std::runtime_error naming the file when it cannot be written.
 inline void writeTrajectoryCsv(const std::string& dir, const std::vector<double>& stamps,
                                const std::vector<Pose2D>& poses, const std::string& name = "trajectory.csv")

@@ -40,6 +40,15 @@ uint8_t quantize(double p)
   return static_cast<uint8_t>(std::lround(std::min(1.0, std::max(0.0, p)) * VALUE_MAX));
 }
 
+/// out[j] = max(a[j], b[j]) for j < n: one pass of the max-grid construction (vectorised by the compiler).
+void maxOfRows(const uint8_t* a, const uint8_t* b, uint8_t* out, int n)
+{
+  for (int j = 0; j < n; ++j)
+  {
+    out[j] = std::max(a[j], b[j]);
+  }
+}
+
 /// Smallest integer sum s with s / denominator >= min_score (computed as the score is, so that the integer test
 /// "sum >= s" and the double test "score >= min_score" agree).
 int minimumSum(double min_score, long denominator)
@@ -137,7 +146,7 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
   // Level h from level h-1 (width w = 2 wp): the maximum over [x, x + w) is the larger of those over [x, x + wp) and
   // [x + wp, x + w), along x for every row of level h-1, then along y for every column of that. A window of level
   // h-1 that starts outside its stored range lies wholly off the map and holds the unknown value. Each pass is an
-  // element-wise maximum of two byte rows, which the compiler vectorises.
+  // element-wise maximum of two byte rows (maxOfRows).
   std::vector<uint8_t> line, rows;
   for (size_t h = 1; h < levels_.size(); ++h)
   {
@@ -153,11 +162,7 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
     for (int y = 0; y < prev.size_y; ++y)
     {
       std::copy_n(prev.values.data() + static_cast<size_t>(y) * prev.size_x, prev.size_x, line.data() + wp);
-      uint8_t* out = rows.data() + static_cast<size_t>(y) * g.size_x;
-      for (int j = 0; j < g.size_x; ++j)
-      {
-        out[j] = std::max(line[static_cast<size_t>(j)], line[static_cast<size_t>(j + wp)]);
-      }
+      maxOfRows(line.data(), line.data() + wp, rows.data() + static_cast<size_t>(y) * g.size_x, g.size_x);
     }
     // Along y: output row y (index y + w - 1) from rows y and y + wp of 'rows' (index y + wp - 1, y + 2 wp - 1).
     g.values.resize(static_cast<size_t>(g.size_x) * g.size_y);
@@ -170,13 +175,7 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
     for (int k = 0; k < g.size_y; ++k)
     {
       // k = y + w - 1; rows' index of y is y + wp - 1 = k - wp.
-      const uint8_t* a = row(k - wp);
-      const uint8_t* b = row(k);
-      uint8_t* out = g.values.data() + static_cast<size_t>(k) * g.size_x;
-      for (int j = 0; j < g.size_x; ++j)
-      {
-        out[j] = std::max(a[j], b[j]);
-      }
+      maxOfRows(row(k - wp), row(k), g.values.data() + static_cast<size_t>(k) * g.size_x, g.size_x);
     }
   }
 }
