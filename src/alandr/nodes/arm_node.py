@@ -7,6 +7,7 @@ docs/ros_api.md#arm_node; what the goals do: docs/arm.md.
 """
 import dataclasses
 import threading
+import time
 
 import actionlib
 import numpy as np
@@ -151,8 +152,23 @@ class ArmNode:
         self.suction_srv = rospy.ServiceProxy('suction/enable', SetBool)
         self.locate_srv = rospy.ServiceProxy('blob/locate', LocateBlob)
         self.server = actionlib.SimpleActionServer('arm', ArmAction, self._execute, auto_start=False)
+        self._wait_for_joints()
         self.server.start()
         rospy.loginfo('arm: action server "arm" ready')
+
+    def _wait_for_joints(self):
+        """Start serving only once the arm's joints are known: a goal sent the moment the server appears (task_node
+        does so at start-up) would otherwise be refused if it came before the first joint_states. Wall time: the
+        sim clock may not run yet."""
+        started = time.monotonic()
+        warned = 0
+        while self.joint_positions() is None and not rospy.is_shutdown():
+            waited = time.monotonic() - started
+            if waited >= 10.0 * (warned + 1):
+                warned += 1
+                rospy.logwarn('arm: no %s with the joints %s after %.0f s (wall); the action server waits for it',
+                              rospy.resolve_name('joint_states'), ', '.join(self.model.joint_names), waited)
+            time.sleep(0.02)
 
     def _on_joints(self, msg):
         names = self.model.joint_names
