@@ -19,7 +19,7 @@ laser_max_dist: 5.5               # m (the sensor's range_max is 5.0)
 # Matching
 match_iterations: [10, 10, 10]    # Gauss-Newton steps per level, finest first
 match_smoothed_from_level: 3      # dense scans: match on the raw probability on every level, as hector does
-prior_weight_trans: 100.0         # pull towards the odometry prediction, per m^2
+prior_weight_trans: 3000.0        # pull towards the odometry prediction, per m^2 (docs/slam.md)
 prior_weight_trans_still: 1.0e7   # while the odometry says the robot stood or turned on the spot (docs/slam.md)
 match_max_correction_rad: 0.25    # rad; larger corrections of the odometry prediction are rejected
 match_rotation_search: 0.0        # rad; 10 Hz scans with good odometry need no extra heading seeds
