@@ -152,14 +152,14 @@ class ArmNode:
         self.suction_srv = rospy.ServiceProxy('suction/enable', SetBool)
         self.locate_srv = rospy.ServiceProxy('blob/locate', LocateBlob)
         self.server = actionlib.SimpleActionServer('arm', ArmAction, self._execute, auto_start=False)
-        self._wait_for_joints()
+        if not self._wait_for_joints():
+            return      # shut down before the first joint_states: never serve without them
         self.server.start()
         rospy.loginfo('arm: action server "arm" ready')
 
     def _wait_for_joints(self):
-        """Start serving only once the arm's joints are known: a goal sent the moment the server appears (task_node
-        does so at start-up) would otherwise be refused if it came before the first joint_states. Wall time: the
-        sim clock may not run yet."""
+        """Wait (wall time: the sim clock may not run yet) until the arm's joints are known; False on shutdown. A goal
+        sent the moment the server appears (task_node does so at start-up) then finds them."""
         started = time.monotonic()
         warned = 0
         while self.joint_positions() is None and not rospy.is_shutdown():
@@ -169,6 +169,7 @@ class ArmNode:
                 rospy.logwarn('arm: no %s with the joints %s after %.0f s (wall); the action server waits for it',
                               rospy.resolve_name('joint_states'), ', '.join(self.model.joint_names), waited)
             time.sleep(0.02)
+        return self.joint_positions() is not None
 
     def _on_joints(self, msg):
         names = self.model.joint_names
@@ -227,20 +228,16 @@ class ArmNode:
     def _execute(self, goal):
         deadline_s = goal.timeout if goal.timeout > 0 else self.params.timeout
         self.port.deadline = rospy.get_rostime() + rospy.Duration.from_sec(deadline_s)
-        if self.joint_positions() is None:
-            outcome = Outcome(False, INVALID, 'no joint_states received yet')
-        else:
-            try:
-                outcome = self._run(goal)
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as err:
-                outcome = Outcome(False, INVALID, f'tf: {err}')
-            except ValueError as err:
-                outcome = Outcome(False, INVALID, str(err))
+        try:
+            outcome = self._run(goal)   # the server runs only once joint_states arrived (_wait_for_joints)
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as err:
+            outcome = Outcome(False, INVALID, f'tf: {err}')
+        except ValueError as err:
+            outcome = Outcome(False, INVALID, str(err))
         if not outcome.success and outcome.reason != PREEMPTED and self.server.is_preempt_requested():
             outcome = Outcome(False, PREEMPTED, outcome.message)
         result = ArmResult(success=outcome.success, reason=outcome.reason, message=outcome.message)
-        q = self.joint_positions()
-        result.joints = [] if q is None else q.tolist()
+        result.joints = self.joint_positions().tolist()
         if outcome.block_ur3 is not None:
             result.block.header.frame_id = UR3_FRAME
             result.block.header.stamp = rospy.get_rostime()
