@@ -281,9 +281,9 @@ TEST(CorrelativeMatcher, CellValuesAreQuantisedProbabilitiesAndUnknownCellsCount
   EXPECT_EQ(kept.sizeY(), box.sizes().y() + 1);
   EXPECT_LT(kept.sizeX() * kept.sizeY(), grid->limits().sizeX() * grid->limits().sizeY());
   EXPECT_NEAR((kept.origin() - grid->limits().mapToWorld(box.min().cast<double>())).norm(), 0.0, 1e-9);
-  // One byte per cell and level, levels padded by 2^h - 1 cells in x and y.
+  // One byte per cell and level, every level padded as the coarsest (depth 3: width 4, 3 cells) in x and y.
   const size_t sx = static_cast<size_t>(kept.sizeX()), sy = static_cast<size_t>(kept.sizeY());
-  EXPECT_EQ(zero.memoryBytes(), sx * sy + (sx + 1) * (sy + 1) + (sx + 3) * (sy + 3));
+  EXPECT_EQ(zero.memoryBytes(), 3 * (sx + 3) * (sy + 3));
 }
 
 TEST(CorrelativeMatcher, BestScoreEqualsExhaustiveLatticeSearchWithFarFewerCandidates)

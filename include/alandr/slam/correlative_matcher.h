@@ -112,34 +112,34 @@ public:
   size_t memoryBytes() const;
 
 private:
-  /// One precomputed level: cell (x, y) of the map's cell indices holds the maximum of the map over
-  /// [x, x + width) x [y, y + width) (outside the map: the unknown value). Stored for x, y in [-(width-1), size)
-  /// so that a block partly off the map still has its bound; row-major, x fastest, (x, y) at
-  /// (y + width - 1) * size_x + x + width - 1.
-  struct MaxGrid
-  {
-    int width = 1;
-    int size_x = 0;  ///< map size + width - 1
-    int size_y = 0;
-    std::vector<uint8_t> values;
-  };
+  /// One precomputed level of width w = 2^h: cell (x, y) of the map's cell indices holds the maximum of the map over
+  /// [x, x + w) x [y, y + w) (outside the map: the unknown value). Every level is stored on one layout, that of the
+  /// coarsest (width W): x, y in [-(W-1), size), row-major, x fastest, (x, y) at (y + W - 1) * stride_ + x + W - 1;
+  /// a block of a finer level that starts below -(w-1) lies wholly off the map and holds the unknown value.
+  using MaxGrid = std::vector<uint8_t>;
   struct Candidate;
   struct Lattice;
+  struct ScanCells;
 
   /// Runs steps (2)-(4) of the file comment on a lattice.
   CorrelativeMatch search(const std::vector<Eigen::Vector2d>& points_base, const Lattice& lattice) const;
   /// Depth-first branch and bound over the sorted candidates [begin, end) of 'level'; returns the best leaf whose
   /// score exceeds 'threshold' (a candidate with heading index -1 when none does).
-  Candidate branchAndBound(const Lattice& lattice, const std::vector<Eigen::Vector2i>& cells, size_t n_points,
-                           const Candidate* begin, const Candidate* end, int level, int threshold, long& scored) const;
-  /// Sum of the level's values at the cells of one heading's points, shifted by (dx, dy) cells.
-  int scoreCells(const MaxGrid& level, const Eigen::Vector2i* cells, size_t n_points, int dx, int dy) const;
+  Candidate branchAndBound(const Lattice& lattice, const ScanCells& cells, const Candidate* begin, const Candidate* end,
+                           int level, int threshold, long& scored) const;
+  /// Sum of the level's values at the cells of heading k's points, shifted by (dx, dy) cells.
+  int scoreCells(const MaxGrid& level, const ScanCells& cells, size_t k, int dx, int dy) const;
+  /// The level's value at cell (x, y) of the map's cell indices (the unknown value outside the stored range).
+  uint8_t valueAt(const MaxGrid& level, int x, int y) const;
   /// The heading step for these points (params.angular_step_rad, or derived from the farthest point).
   double angularStep(const std::vector<Eigen::Vector2d>& points_base) const;
 
   grid::MapLimits limits_;
   CorrelativeMatcherParams params_;
   uint8_t unknown_value_ = 0;    ///< quantised params.unknown_probability
+  int pad_ = 0;                  ///< W - 1, W the coarsest level's width
+  int stride_ = 0;               ///< cells per stored row: limits_.sizeX() + pad_
+  int rows_ = 0;                 ///< stored rows: limits_.sizeY() + pad_
   std::vector<MaxGrid> levels_;  ///< levels_[h]: width 2^h
 };
 }  // namespace slam

@@ -117,6 +117,15 @@ struct CorrelativeMatcher::Lattice
   bool window = false;  ///< match()'s window around a seed: its border is an edge (CorrelativeMatch::at_window_edge)
 };
 
+/// The scan's points at every heading of a query, as cells for offset (0, 0): those that no offset of the window moves
+/// off the stored layout as linear indices (scored without a bounds test), the others as cells.
+struct CorrelativeMatcher::ScanCells
+{
+  std::vector<int> fast;
+  std::vector<Eigen::Vector2i> slow;
+  std::vector<size_t> fast_begin{0}, slow_begin{0};  ///< heading k's points: [begin[k], begin[k + 1])
+};
+
 CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const CorrelativeMatcherParams& params)
     : params_(params)
 {
@@ -125,57 +134,47 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
   Eigen::Vector2i first;
   limits_ = knownPart(grid, first);
   const int sx = limits_.sizeX(), sy = limits_.sizeY();
+  pad_ = (1 << (params_.branch_and_bound_depth - 1)) - 1;
+  stride_ = sx + pad_;
+  rows_ = sy + pad_;
+  const size_t cells = static_cast<size_t>(stride_) * static_cast<size_t>(rows_);
+  levels_.assign(static_cast<size_t>(params_.branch_and_bound_depth), MaxGrid(cells, unknown_value_));
 
   // Level 0: the map itself, quantised.
-  levels_.resize(static_cast<size_t>(params_.branch_and_bound_depth));
-  MaxGrid& base = levels_[0];
-  base.width = 1;
-  base.size_x = sx;
-  base.size_y = sy;
-  base.values.resize(static_cast<size_t>(sx) * static_cast<size_t>(sy));
   for (int y = 0; y < sy; ++y)
   {
+    uint8_t* row = levels_[0].data() + static_cast<size_t>(y + pad_) * stride_ + pad_;
     for (int x = 0; x < sx; ++x)
     {
       const int gx = x + first.x(), gy = y + first.y();
-      base.values[static_cast<size_t>(y) * sx + x] =
-          grid.isKnown(gx, gy) ? quantize(grid.probability(gx, gy)) : unknown_value_;
+      row[x] = grid.isKnown(gx, gy) ? quantize(grid.probability(gx, gy)) : unknown_value_;
     }
   }
 
   // Level h from level h-1 (width w = 2 wp): the maximum over [x, x + w) is the larger of those over [x, x + wp) and
   // [x + wp, x + w), along x for every row of level h-1, then along y for every column of that. A window of level
-  // h-1 that starts outside its stored range lies wholly off the map and holds the unknown value. Each pass is an
+  // h-1 that starts beyond the stored range lies wholly off the map and holds the unknown value. Each pass is an
   // element-wise maximum of two byte rows (maxOfRows).
-  std::vector<uint8_t> line, rows;
+  std::vector<uint8_t> line, rows(cells);
   for (size_t h = 1; h < levels_.size(); ++h)
   {
     const MaxGrid& prev = levels_[h - 1];
     MaxGrid& g = levels_[h];
-    const int wp = prev.width;
-    g.width = 2 * wp;
-    g.size_x = sx + g.width - 1;
-    g.size_y = sy + g.width - 1;
-    // Along x: line[j] is level h-1 at x = j - (w - 1), padded with the unknown value on both sides.
-    line.assign(static_cast<size_t>(g.size_x + wp), unknown_value_);
-    rows.resize(static_cast<size_t>(g.size_x) * prev.size_y);
-    for (int y = 0; y < prev.size_y; ++y)
+    const int wp = 1 << (h - 1);
+    // Along x: line is a row of level h-1, padded with the unknown value at its end.
+    line.assign(static_cast<size_t>(stride_ + wp), unknown_value_);
+    for (int y = 0; y < rows_; ++y)
     {
-      std::copy_n(prev.values.data() + static_cast<size_t>(y) * prev.size_x, prev.size_x, line.data() + wp);
-      maxOfRows(line.data(), line.data() + wp, rows.data() + static_cast<size_t>(y) * g.size_x, g.size_x);
+      std::copy_n(prev.data() + static_cast<size_t>(y) * stride_, stride_, line.data());
+      maxOfRows(line.data(), line.data() + wp, rows.data() + static_cast<size_t>(y) * stride_, stride_);
     }
-    // Along y: output row y (index y + w - 1) from rows y and y + wp of 'rows' (index y + wp - 1, y + 2 wp - 1).
-    g.values.resize(static_cast<size_t>(g.size_x) * g.size_y);
-    const std::vector<uint8_t> unknown_row(static_cast<size_t>(g.size_x), unknown_value_);
-    auto row = [&](int index)
+    // Along y: row k from rows k and k + wp of 'rows'.
+    const std::vector<uint8_t> unknown_row(static_cast<size_t>(stride_), unknown_value_);
+    for (int k = 0; k < rows_; ++k)
     {
-      return index >= 0 && index < prev.size_y ? rows.data() + static_cast<size_t>(index) * g.size_x
-                                               : unknown_row.data();
-    };
-    for (int k = 0; k < g.size_y; ++k)
-    {
-      // k = y + w - 1; rows' index of y is y + wp - 1 = k - wp.
-      maxOfRows(row(k - wp), row(k), g.values.data() + static_cast<size_t>(k) * g.size_x, g.size_x);
+      const uint8_t* upper = k + wp < rows_ ? rows.data() + static_cast<size_t>(k + wp) * stride_ : unknown_row.data();
+      maxOfRows(rows.data() + static_cast<size_t>(k) * stride_, upper, g.data() + static_cast<size_t>(k) * stride_,
+                stride_);
     }
   }
 }
@@ -185,7 +184,7 @@ size_t CorrelativeMatcher::memoryBytes() const
   size_t bytes = 0;
   for (const MaxGrid& g : levels_)
   {
-    bytes += g.values.size();
+    bytes += g.size();
   }
   return bytes;
 }
@@ -210,25 +209,29 @@ double CorrelativeMatcher::angularStep(const std::vector<Eigen::Vector2d>& point
   return std::acos(1.0 - (r * r) / (2.0 * d * d));
 }
 
-int CorrelativeMatcher::scoreCells(const MaxGrid& level, const Eigen::Vector2i* cells, size_t n_points, int dx,
-                                   int dy) const
+uint8_t CorrelativeMatcher::valueAt(const MaxGrid& level, int x, int y) const
 {
-  const int pad = level.width - 1;
-  const int ox = dx + pad, oy = dy + pad;
+  // One unsigned comparison per axis tests 0 <= index < size.
+  const int ix = x + pad_, iy = y + pad_;
+  return static_cast<unsigned>(ix) < static_cast<unsigned>(stride_) &&
+                 static_cast<unsigned>(iy) < static_cast<unsigned>(rows_)
+             ? level[static_cast<size_t>(iy) * stride_ + ix]
+             : unknown_value_;
+}
+
+int CorrelativeMatcher::scoreCells(const MaxGrid& level, const ScanCells& cells, size_t k, int dx, int dy) const
+{
+  // A fast point's index plus the offset's stays on the layout (ScanCells), though the offset's alone may not.
+  const uint8_t* v = level.data();
+  const int offset = dy * stride_ + dx;
   int sum = 0;
-  for (size_t k = 0; k < n_points; ++k)
+  for (size_t i = cells.fast_begin[k]; i < cells.fast_begin[k + 1]; ++i)
   {
-    const int x = cells[k].x() + ox, y = cells[k].y() + oy;
-    // One unsigned comparison per axis tests 0 <= x < size_x.
-    if (static_cast<unsigned>(x) < static_cast<unsigned>(level.size_x) &&
-        static_cast<unsigned>(y) < static_cast<unsigned>(level.size_y))
-    {
-      sum += level.values[static_cast<size_t>(y) * level.size_x + x];
-    }
-    else
-    {
-      sum += unknown_value_;
-    }
+    sum += v[cells.fast[i] + offset];
+  }
+  for (size_t i = cells.slow_begin[k]; i < cells.slow_begin[k + 1]; ++i)
+  {
+    sum += valueAt(level, cells.slow[i].x() + dx, cells.slow[i].y() + dy);
   }
   return sum;
 }
@@ -248,7 +251,7 @@ double CorrelativeMatcher::scoreAt(const std::vector<Eigen::Vector2d>& points_ba
     // transformPoint(pose, p), with the sine and cosine taken once.
     const Eigen::Vector2i cell =
         cellOf(limits_.origin(), inv_res, pose.x + c * p.x() - s * p.y(), pose.y + s * p.x() + c * p.y());
-    sum += scoreCells(base, &cell, 1, 0, 0);
+    sum += valueAt(base, cell.x(), cell.y());
     ++n;
   }
   return n == 0 ? 0.0 : static_cast<double>(sum) / (static_cast<double>(VALUE_MAX) * static_cast<double>(n));
@@ -325,33 +328,45 @@ CorrelativeMatch CorrelativeMatcher::search(const std::vector<Eigen::Vector2d>& 
   }
 
   // Step 2: the points' cells at every heading for offset (0, 0); offset (i, j) adds (i, j) to every cell, which is
-  // what makes one-cell translation steps exact and cheap.
-  std::vector<Eigen::Vector2i> cells(lattice.headings.size() * n_points);
+  // what makes one-cell translation steps exact and cheap. A point that stays on the stored layout at every offset of
+  // the window is kept as its linear index.
+  ScanCells cells;
+  cells.fast.reserve(lattice.headings.size() * n_points);
   const double inv_res = 1.0 / limits_.resolution();
   for (size_t k = 0; k < lattice.headings.size(); ++k)
   {
     const double c = std::cos(lattice.headings[k]), s = std::sin(lattice.headings[k]);
-    for (size_t i = 0; i < n_points; ++i)
+    for (const Eigen::Vector2d& p : points)
     {
-      const Eigen::Vector2d& p = points[i];
-      cells[k * n_points + i] = cellOf(limits_.origin(), inv_res, lattice.translation.x() + c * p.x() - s * p.y(),
-                                       lattice.translation.y() + s * p.x() + c * p.y());
+      const Eigen::Vector2i cell = cellOf(limits_.origin(), inv_res, lattice.translation.x() + c * p.x() - s * p.y(),
+                                          lattice.translation.y() + s * p.x() + c * p.y());
+      const int x = cell.x() + pad_, y = cell.y() + pad_;
+      if (x + lattice.min_x >= 0 && x + lattice.max_x < stride_ && y + lattice.min_y >= 0 && y + lattice.max_y < rows_)
+      {
+        cells.fast.push_back(y * stride_ + x);
+      }
+      else
+      {
+        cells.slow.push_back(cell);
+      }
     }
+    cells.fast_begin.push_back(cells.fast.size());
+    cells.slow_begin.push_back(cells.slow.size());
   }
 
   // Step 3: the coarsest level's blocks, every 2^(depth-1) offsets from the window's lower-left corner, best first
   // (stable: equal bounds keep the lattice order, so the result does not depend on the sort's implementation).
   const int top = static_cast<int>(levels_.size()) - 1;
   const MaxGrid& coarsest = levels_[static_cast<size_t>(top)];
+  const int width = pad_ + 1;
   std::vector<Candidate> candidates;
   for (size_t k = 0; k < lattice.headings.size(); ++k)
   {
-    for (int dx = lattice.min_x; dx <= lattice.max_x; dx += coarsest.width)
+    for (int dx = lattice.min_x; dx <= lattice.max_x; dx += width)
     {
-      for (int dy = lattice.min_y; dy <= lattice.max_y; dy += coarsest.width)
+      for (int dy = lattice.min_y; dy <= lattice.max_y; dy += width)
       {
-        candidates.push_back(
-            {static_cast<int>(k), dx, dy, scoreCells(coarsest, cells.data() + k * n_points, n_points, dx, dy)});
+        candidates.push_back({static_cast<int>(k), dx, dy, scoreCells(coarsest, cells, k, dx, dy)});
       }
     }
   }
@@ -362,9 +377,8 @@ CorrelativeMatch CorrelativeMatcher::search(const std::vector<Eigen::Vector2d>& 
   // Step 4. A leaf must reach min_sum, i.e. exceed min_sum - 1.
   const long denominator = static_cast<long>(VALUE_MAX) * static_cast<long>(n_points);
   const int min_sum = minimumSum(params_.min_score, denominator);
-  const Candidate best =
-      branchAndBound(lattice, cells, n_points, candidates.data(), candidates.data() + candidates.size(), top,
-                     min_sum - 1, result.candidates_scored);
+  const Candidate best = branchAndBound(lattice, cells, candidates.data(), candidates.data() + candidates.size(), top,
+                                        min_sum - 1, result.candidates_scored);
   if (best.heading >= 0)
   {
     result.found = true;
@@ -383,11 +397,9 @@ CorrelativeMatch CorrelativeMatcher::search(const std::vector<Eigen::Vector2d>& 
   return result;
 }
 
-CorrelativeMatcher::Candidate CorrelativeMatcher::branchAndBound(const Lattice& lattice,
-                                                                 const std::vector<Eigen::Vector2i>& cells,
-                                                                 size_t n_points, const Candidate* begin,
-                                                                 const Candidate* end, int level, int threshold,
-                                                                 long& scored) const
+CorrelativeMatcher::Candidate CorrelativeMatcher::branchAndBound(const Lattice& lattice, const ScanCells& cells,
+                                                                 const Candidate* begin, const Candidate* end,
+                                                                 int level, int threshold, long& scored) const
 {
   Candidate best;
   best.score = threshold;
@@ -401,39 +413,80 @@ CorrelativeMatcher::Candidate CorrelativeMatcher::branchAndBound(const Lattice& 
     return best;
   }
   const MaxGrid& finer = levels_[static_cast<size_t>(level - 1)];
-  const int half = finer.width;
+  const int half = 1 << (level - 1);
   for (const Candidate* c = begin; c != end; ++c)
   {
     if (c->score <= best.score)
     {
       break;  // an upper bound no better than the best leaf: neither this block nor any later one can win
     }
-    // The four children cover the block's quadrants; those starting beyond the window are not on the lattice.
+    // The four children cover the block's quadrants, in the order (x, y), (x, y + h), (x + h, y), (x + h, y + h);
+    // those starting beyond the window are not on the lattice.
     Candidate children[4];
     int count = 0;
-    const Eigen::Vector2i* heading_cells = cells.data() + static_cast<size_t>(c->heading) * n_points;
-    for (int i = 0; i < 2; ++i)
+    const size_t k = static_cast<size_t>(c->heading);
+    if (c->dx + half <= lattice.max_x && c->dy + half <= lattice.max_y)
     {
-      const int dx = c->dx + i * half;
-      if (dx > lattice.max_x)
+      // All four: one pass over the points scores them together.
+      const int up = half * stride_;
+      const uint8_t* v = finer.data();
+      const int offset = c->dy * stride_ + c->dx;
+      int s00 = 0, s01 = 0, s10 = 0, s11 = 0;
+      for (size_t i = cells.fast_begin[k]; i < cells.fast_begin[k + 1]; ++i)
       {
-        break;
+        const uint8_t* p = v + (cells.fast[i] + offset);
+        s00 += p[0];
+        s01 += p[up];
+        s10 += p[half];
+        s11 += p[up + half];
       }
-      for (int j = 0; j < 2; ++j)
+      for (size_t i = cells.slow_begin[k]; i < cells.slow_begin[k + 1]; ++i)
       {
-        const int dy = c->dy + j * half;
-        if (dy > lattice.max_y)
+        const int x = cells.slow[i].x() + c->dx, y = cells.slow[i].y() + c->dy;
+        s00 += valueAt(finer, x, y);
+        s01 += valueAt(finer, x, y + half);
+        s10 += valueAt(finer, x + half, y);
+        s11 += valueAt(finer, x + half, y + half);
+      }
+      children[0] = {c->heading, c->dx, c->dy, s00};
+      children[1] = {c->heading, c->dx, c->dy + half, s01};
+      children[2] = {c->heading, c->dx + half, c->dy, s10};
+      children[3] = {c->heading, c->dx + half, c->dy + half, s11};
+      count = 4;
+    }
+    else
+    {
+      for (int i = 0; i < 2; ++i)
+      {
+        const int dx = c->dx + i * half;
+        if (dx > lattice.max_x)
         {
           break;
         }
-        children[count++] = {c->heading, dx, dy, scoreCells(finer, heading_cells, n_points, dx, dy)};
+        for (int j = 0; j < 2; ++j)
+        {
+          const int dy = c->dy + j * half;
+          if (dy > lattice.max_y)
+          {
+            break;
+          }
+          children[count++] = {c->heading, dx, dy, scoreCells(finer, cells, k, dx, dy)};
+        }
       }
     }
     scored += count;
-    std::stable_sort(children, children + count,
-                     [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-    const Candidate r =
-        branchAndBound(lattice, cells, n_points, children, children + count, level - 1, best.score, scored);
+    // Best first; equal scores keep their order (a stable insertion sort of at most four).
+    for (int i = 1; i < count; ++i)
+    {
+      const Candidate x = children[i];
+      int j = i;
+      for (; j > 0 && children[j - 1].score < x.score; --j)
+      {
+        children[j] = children[j - 1];
+      }
+      children[j] = x;
+    }
+    const Candidate r = branchAndBound(lattice, cells, children, children + count, level - 1, best.score, scored);
     if (r.heading >= 0 && r.score > best.score)
     {
       best = r;
