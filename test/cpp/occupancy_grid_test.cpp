@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <memory>
 #include <set>
 #include <utility>
 
@@ -191,6 +193,77 @@ TEST(OccupancyGrid, GrowKeepsContentsInPlace)
   EXPECT_GT(g.logOdds(c.x(), c.y()), 0.0f);
   EXPECT_NEAR(g.limits().origin().x(), -0.4, 1e-12);
   EXPECT_NEAR(g.limits().origin().y(), -0.2, 1e-12);
+}
+
+TEST(OccupancyGrid, GrowKeepsEveryCellAndAddsUnknownOnes)
+{
+  auto make = []
+  {
+    auto g = std::make_unique<OccupancyGrid>(MapLimits(0.1, Eigen::Vector2d(0, 0), 9, 7), OccupancyGridParams());
+    g->beginScan();
+    g->integrateRay(Eigen::Vector2d(0.05, 0.05), Eigen::Vector2d(0.85, 0.65), true);
+    g->integrateRay(Eigen::Vector2d(0.85, 0.05), Eigen::Vector2d(0.05, 0.55), true);
+    return g;
+  };
+  const auto before = make();
+  const auto grown = make();
+  OccupancyGrid& g = *grown;
+  g.grow(3, 1, 2, 4);
+  ASSERT_EQ(g.limits().sizeX(), 14);
+  ASSERT_EQ(g.limits().sizeY(), 12);
+  for (int y = 0; y < 12; ++y)
+  {
+    for (int x = 0; x < 14; ++x)
+    {
+      const int ox = x - 3, oy = y - 1;
+      if (ox >= 0 && ox < 9 && oy >= 0 && oy < 7)
+      {
+        EXPECT_EQ(g.logOdds(x, y), before->logOdds(ox, oy)) << x << ", " << y;
+        EXPECT_EQ(g.matchValue(x, y), before->matchValue(ox, oy)) << x << ", " << y;
+      }
+      else
+      {
+        EXPECT_FALSE(g.isKnown(x, y)) << x << ", " << y;
+        EXPECT_EQ(g.matchValue(x, y), 0.5f) << x << ", " << y;
+      }
+    }
+  }
+}
+
+TEST(OccupancyGrid, KnownCellsIsTheBoxOfEveryKnownCell)
+{
+  // Random sets of known cells, against a scan of every cell: single cells, cells inside rows already spanned, rows
+  // that widen the box on one side only.
+  std::srand(7);
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    const int sx = 1 + std::rand() % 40, sy = 1 + std::rand() % 30;
+    OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), sx, sy), OccupancyGridParams());
+    g.beginScan();
+    const int n = std::rand() % 12;
+    for (int k = 0; k < n; ++k)
+    {
+      g.updateOccupied(g.index(std::rand() % sx, std::rand() % sy));
+    }
+    Eigen::AlignedBox2i expected;
+    for (int y = 0; y < sy; ++y)
+    {
+      for (int x = 0; x < sx; ++x)
+      {
+        if (g.isKnown(x, y))
+        {
+          expected.extend(Eigen::Vector2i(x, y));
+        }
+      }
+    }
+    const Eigen::AlignedBox2i box = g.knownCells();
+    ASSERT_EQ(box.isEmpty(), expected.isEmpty()) << "trial " << trial;
+    if (!expected.isEmpty())
+    {
+      EXPECT_EQ(box.min(), expected.min()) << "trial " << trial;
+      EXPECT_EQ(box.max(), expected.max()) << "trial " << trial;
+    }
+  }
 }
 
 TEST(MultiResMap, LevelsHalveResolutionAndGrowTogether)
