@@ -156,6 +156,7 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
   // h-1 that starts beyond the stored range lies wholly off the map and holds the unknown value. Each pass is an
   // element-wise maximum of two byte rows (maxOfRows).
   std::vector<uint8_t> line, rows(cells);
+  const std::vector<uint8_t> unknown_row(static_cast<size_t>(stride_), unknown_value_);
   for (size_t h = 1; h < levels_.size(); ++h)
   {
     const MaxGrid& prev = levels_[h - 1];
@@ -169,7 +170,6 @@ CorrelativeMatcher::CorrelativeMatcher(const grid::OccupancyGrid& grid, const Co
       maxOfRows(line.data(), line.data() + wp, rows.data() + static_cast<size_t>(y) * stride_, stride_);
     }
     // Along y: row k from rows k and k + wp of 'rows'.
-    const std::vector<uint8_t> unknown_row(static_cast<size_t>(stride_), unknown_value_);
     for (int k = 0; k < rows_; ++k)
     {
       const uint8_t* upper = k + wp < rows_ ? rows.data() + static_cast<size_t>(k + wp) * stride_ : unknown_row.data();
