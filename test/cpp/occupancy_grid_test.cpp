@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <memory>
+#include <random>
 #include <set>
 #include <utility>
 
@@ -234,16 +234,17 @@ TEST(OccupancyGrid, KnownCellsIsTheBoxOfEveryKnownCell)
 {
   // Random sets of known cells, against a scan of every cell: single cells, cells inside rows already spanned, rows
   // that widen the box on one side only.
-  std::srand(7);
+  std::mt19937 rng(7);
+  auto below = [&rng](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
   for (int trial = 0; trial < 300; ++trial)
   {
-    const int sx = 1 + std::rand() % 40, sy = 1 + std::rand() % 30;
+    const int sx = 1 + below(40), sy = 1 + below(30);
     OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), sx, sy), OccupancyGridParams());
     g.beginScan();
-    const int n = std::rand() % 12;
+    const int n = below(12);
     for (int k = 0; k < n; ++k)
     {
-      g.updateOccupied(g.index(std::rand() % sx, std::rand() % sy));
+      g.updateOccupied(g.index(below(sx), below(sy)));
     }
     Eigen::AlignedBox2i expected;
     for (int y = 0; y < sy; ++y)
