@@ -10,6 +10,7 @@ import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import OccupancyGrid
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.nodes import nav_common
 from alandr.nodes.planner_node import continued_plan, costmap_from_message, path_clearance
 from alandr.planning.costmap import CostmapParams
@@ -56,10 +57,10 @@ def test_rotated_or_inconsistent_maps_are_refused():
 
 def test_path_message_headings_and_final_yaw():
     msg = nav_common.path_message(np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), 'map', rospy.Time(0), 3.0)
-    yaws = [nav_common.yaw_from_quaternion(p.pose.orientation) for p in msg.poses]
+    yaws = [yaw_from_quaternion(p.pose.orientation) for p in msg.poses]
     assert yaws == pytest.approx([math.pi / 2, 0.0, 3.0])
     msg = nav_common.path_message(np.array([[0.0, 0.0], [1.0, 0.0]]), 'map', rospy.Time(0), headings=[0.7, 0.7])
-    assert nav_common.yaw_from_quaternion(msg.poses[0].pose.orientation) == pytest.approx(0.7)
+    assert yaw_from_quaternion(msg.poses[0].pose.orientation) == pytest.approx(0.7)
 
 
 def test_a_replan_from_the_leads_end_is_continued_by_the_lead():

@@ -23,9 +23,9 @@ import rostest
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String, UInt32
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.msg import DeliverAction, DeliverGoal, FollowPathActionGoal, FollowPathActionResult
 from alandr.nodes.action_client import GoalClient
-from alandr.nodes.nav_common import yaw_from_quaternion
 from alandr.robot import load_robot
 from alandr.sim.world import load_world
 from alandr.srv import GetBlockPose, SetBlockPose

@@ -34,16 +34,13 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.srv import SetRobotPose
 from waiting import wait_for
 
 WALL_STARTUP_S = 60.0
 # A loop in the free west part of scene1 (world frame), clear of the sofa, plant, desk and walls by >= 0.45 m.
 LOOP = [(-2.5, -0.6), (-2.7, 1.2), (-3.4, 0.4), (-3.4, -1.9), (-2.5, -2.3)]
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def angle_diff(a, b):
@@ -65,7 +62,7 @@ class GroundTruth:
             if self.stamps and t < self.stamps[-1]:
                 return
             self.stamps.append(t)
-            self.poses.append((p.position.x, p.position.y, yaw_of(p.orientation)))
+            self.poses.append((p.position.x, p.position.y, yaw_from_quaternion(p.orientation)))
 
     def latest(self):
         with self.lock:
@@ -123,7 +120,8 @@ class Estimates:
     def callback(self, msg):
         with self.lock:
             p = msg.pose.pose
-            self.msgs.append((msg.header.stamp.to_sec(), p.position.x, p.position.y, yaw_of(p.orientation)))
+            self.msgs.append((msg.header.stamp.to_sec(), p.position.x, p.position.y,
+                              yaw_from_quaternion(p.orientation)))
 
     def since(self, t):
         with self.lock:

@@ -11,7 +11,6 @@ The file is loaded by alandr.mapping.map_files and by the C++ map_server (starte
 serves the file next to slam_node's /map); both must give the cells of the SLAM map (dynamic_map) thresholded as
 map_saver does, at the same place.
 """
-import math
 import os
 import shutil
 import subprocess
@@ -25,13 +24,10 @@ from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap
 from std_msgs.msg import String
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.mapping.map_files import load_map, map_quality
 from alandr.sim.world import load_world
 from waiting import wait_for
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def thresholded(cells):
@@ -64,7 +60,7 @@ class MappingSave(unittest.TestCase):
             slam = rospy.ServiceProxy('dynamic_map', GetMap)().map
             info = slam.info
             self.assertAlmostEqual(mine.resolution, info.resolution, places=6)
-            self.assertAlmostEqual(yaw_of(info.origin.orientation), mine.origin[2], places=6)
+            self.assertAlmostEqual(yaw_from_quaternion(info.origin.orientation), mine.origin[2], places=6)
             # The file is cropped to the known cells: an integral cell offset into the SLAM grid.
             dc = (mine.origin[0] - info.origin.position.x) / info.resolution
             dr = (mine.origin[1] - info.origin.position.y) / info.resolution

@@ -27,8 +27,9 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from std_msgs.msg import UInt32
 
-from alandr.nodes import nav_common
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.msg import NavigateAction, NavigateGoal
+from alandr.nodes import nav_common
 from alandr.nodes.action_client import GoalClient
 from alandr.planning import polyline
 from alandr.sim.world import Box, load_world
@@ -77,7 +78,7 @@ class NavigateTest(unittest.TestCase):
     def on_truth(cls, msg):
         p = msg.pose.pose
         with cls.lock:
-            cls.truth = (p.position.x, p.position.y, nav_common.yaw_from_quaternion(p.orientation))
+            cls.truth = (p.position.x, p.position.y, yaw_from_quaternion(p.orientation))
             if cls.recording and cls.plan is not None:
                 cls.track.append((cls.truth[0], cls.truth[1], cls.plan))
 

@@ -10,11 +10,8 @@ import tf2_ros
 from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetMap
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.mapping.map_files import surface_distance
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 class SlamErrorSampler:
@@ -44,7 +41,7 @@ class SlamErrorSampler:
             t = msg.header.stamp
             if self.last_sample is None or (t - self.last_sample).to_sec() >= self.sample_period:
                 self.last_sample = t
-                self.pending.append((t, p.position.x, p.position.y, yaw_of(p.orientation)))
+                self.pending.append((t, p.position.x, p.position.y, yaw_from_quaternion(p.orientation)))
 
     def evaluate(self, final=False):
         """Compares the pending samples whose stamp tf can answer; others wait up to 2 s (SLAM's map -> odom for
@@ -62,7 +59,7 @@ class SlamErrorSampler:
                     self.missing += 1
                     self.last_missing = str(e)
                 continue
-            dyaw = yaw_of(tr.transform.rotation) - yaw
+            dyaw = yaw_from_quaternion(tr.transform.rotation) - yaw
             self.samples.append((t.to_sec(), math.hypot(tr.transform.translation.x - x, tr.transform.translation.y - y),
                                  abs(math.atan2(math.sin(dyaw), math.cos(dyaw))), x, y))
         with self.lock:
@@ -102,7 +99,7 @@ def map_surface_fraction(buf, world, surface_cells):
     res = grid.info.resolution
     mx = grid.info.origin.position.x + (ix + 0.5) * res
     my = grid.info.origin.position.y + (iy + 0.5) * res
-    c, s = math.cos(yaw_of(tr.transform.rotation)), math.sin(yaw_of(tr.transform.rotation))
+    c, s = math.cos(yaw_from_quaternion(tr.transform.rotation)), math.sin(yaw_from_quaternion(tr.transform.rotation))
     t = tr.transform.translation
     d = surface_distance(world, t.x + c * mx - s * my, t.y + s * mx + c * my)
     frac = float(np.mean(d <= surface_cells * res + 1e-6))  # a cell next to a wall lies one cell from it, to rounding

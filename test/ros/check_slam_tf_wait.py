@@ -22,6 +22,7 @@ import unittest
 import rospy
 import rostest
 import tf2_ros
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.srv import ResetMapping
 from geometry_msgs.msg import Pose, PoseStamped, PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.srv import GetMap
@@ -30,10 +31,6 @@ from sensor_msgs.msg import LaserScan
 
 ROOM = (-3.0, -2.5, 5.0, 3.0)  # x0, y0, x1, y1 (m) in map
 LASER_X = 0.1  # laser ahead of base_link (m)
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def compose(a, b):
@@ -89,7 +86,7 @@ class SlamTfWait(unittest.TestCase):
 
     def on_pose(self, msg):
         with self.lock:
-            self.poses.append((msg.pose.position.x, msg.pose.position.y, yaw_of(msg.pose.orientation)))
+            self.poses.append((msg.pose.position.x, msg.pose.position.y, yaw_from_quaternion(msg.pose.orientation)))
             self.pose_stamps.append(msg.header.stamp)
 
     def on_log(self, msg):

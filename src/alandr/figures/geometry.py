@@ -21,6 +21,16 @@ def wrap(a):
     return (np.asarray(a, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def yaw_from_quaternion(q):
+    """Yaw (rad) of a unit quaternion with fields x, y, z, w (a geometry_msgs/Quaternion): its rotation about z.
+
+    >>> from types import SimpleNamespace
+    >>> round(yaw_from_quaternion(SimpleNamespace(x=0.0, y=0.0, z=math.sin(0.35), w=math.cos(0.35))), 6)
+    0.7
+    """
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
 def compose(a, b):
     """T_a_c from T_a_b = a and T_b_c = b.
 

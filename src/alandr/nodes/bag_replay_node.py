@@ -6,7 +6,6 @@ of alandr.mapping.bag_check. Its topics, services and parameters: docs/ros_api.m
 """
 import collections
 import json
-import math
 import os
 import sys
 import threading
@@ -24,16 +23,14 @@ from std_srvs.srv import SetBool
 from tf2_msgs.msg import TFMessage
 
 from alandr.figures.draw import draw_map
-from alandr.figures.geometry import localisation_errors
+from alandr.figures.geometry import localisation_errors, yaw_from_quaternion
 from alandr.mapping.bag_check import BAD_BAG, FAILED, ReplayFrames, replay_verdict
 from alandr.mapping.map_files import OccupancyMap, save_map
 from alandr.tools.replay_slam import check_bag_file
 
 
 def _pose_row(stamp, pose):
-    q = pose.orientation
-    return (stamp.to_sec(), pose.position.x, pose.position.y,
-            math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+    return (stamp.to_sec(), pose.position.x, pose.position.y, yaw_from_quaternion(pose.orientation))
 
 
 class Relay:

@@ -10,14 +10,11 @@ import tf2_ros
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 
+from alandr.figures.geometry import yaw_from_quaternion
+
 
 class PoseUnavailable(Exception):
     """No transform between two frames (yet)."""
-
-
-def yaw_from_quaternion(q):
-    """Yaw (rad) of a geometry_msgs/Quaternion (planar part)."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def quaternion_is_valid(q):

@@ -17,6 +17,7 @@ from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan, GetPlanResponse
 from rospy.numpy_msg import numpy_msg
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.msg import FollowPathAction, FollowPathGoal, NavigateAction, NavigateFeedback, NavigateResult
 from alandr.nodes import nav_common
 from alandr.nodes.action_client import GoalClient
@@ -44,8 +45,8 @@ def costmap_from_message(msg, params, keep_out=()):
     a size mismatch."""
     info = msg.info
     q = info.origin.orientation
-    if nav_common.quaternion_is_valid(q) and abs(nav_common.yaw_from_quaternion(q)) > 1e-6:
-        raise ValueError(f'map origin is rotated by {nav_common.yaw_from_quaternion(q):.3f} rad; only unrotated '
+    if nav_common.quaternion_is_valid(q) and abs(yaw_from_quaternion(q)) > 1e-6:
+        raise ValueError(f'map origin is rotated by {yaw_from_quaternion(q):.3f} rad; only unrotated '
                          f'maps are supported')
     if len(msg.data) != info.width * info.height:
         raise ValueError(f'map has {len(msg.data)} cells, expected {info.width} x {info.height}')

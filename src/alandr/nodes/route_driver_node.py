@@ -9,12 +9,8 @@ import tf2_ros
 from geometry_msgs.msg import Twist
 from std_msgs.msg import Bool
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.mapping.route_driver import RouteDriver, RouteDriverParams, route_length
-
-
-def _yaw(q):
-    import math
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def main():
@@ -64,7 +60,7 @@ def main():
             rospy.loginfo('route_driver: %d waypoints, %.1f m from (%.2f, %.2f)', len(driver.waypoints),
                           route_length((x, y), driver.waypoints), x, y)
             announced = True
-        v, w = driver.command(x, y, _yaw(t.transform.rotation))
+        v, w = driver.command(x, y, yaw_from_quaternion(t.transform.rotation))
         cmd = Twist()
         cmd.linear.x, cmd.angular.z = v, w
         cmd_pub.publish(cmd)

@@ -13,13 +13,10 @@ from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetMap
 from std_msgs.msg import Bool, String
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.mapping.map_files import OccupancyMap, crop_to_known, map_quality, save_map
 from alandr.mapping.plots import save_map_png, save_trajectory_png
 from alandr.sim.world import load_world
-
-
-def _yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def main():
@@ -62,7 +59,7 @@ def main():
             state['last'] = t
             p = msg.pose.pose
             with lock:
-                pending.append((t, (p.position.x, p.position.y, _yaw(p.orientation))))
+                pending.append((t, (p.position.x, p.position.y, yaw_from_quaternion(p.orientation))))
 
     def on_done(msg):
         state['done'] = state['done'] or msg.data
@@ -79,7 +76,8 @@ def main():
                     with lock:
                         pending.append((t, gt))
                 continue
-            slam.append((tr.transform.translation.x, tr.transform.translation.y, _yaw(tr.transform.rotation)))
+            tt = tr.transform
+            slam.append((tt.translation.x, tt.translation.y, yaw_from_quaternion(tt.rotation)))
             truth.append(gt)
 
     def write(fetch=True):
@@ -109,7 +107,7 @@ def main():
 
     def save_map_file(grid, cells):
         o = grid.info.origin
-        origin = (o.position.x, o.position.y, _yaw(o.orientation))
+        origin = (o.position.x, o.position.y, yaw_from_quaternion(o.orientation))
         if crop_margin >= 0:
             cells, origin = crop_to_known(cells, grid.info.resolution, origin, crop_margin)
         try:
@@ -126,7 +124,8 @@ def main():
                 rospy.logwarn('slam_recorder: no tf %s -> %s, map quality not measured: %s', world,
                               grid.header.frame_id, e)
             else:
-                tx, ty, tyaw = tr.transform.translation.x, tr.transform.translation.y, _yaw(tr.transform.rotation)
+                tx, ty = tr.transform.translation.x, tr.transform.translation.y
+                tyaw = yaw_from_quaternion(tr.transform.rotation)
                 c, s = math.cos(tyaw), math.sin(tyaw)
                 in_world = (tx + c * origin[0] - s * origin[1], ty + s * origin[0] + c * origin[1], tyaw + origin[2])
                 rospy.loginfo('slam_recorder: map against %s: %s', world_path,

@@ -28,6 +28,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from alandr.arm.reach import GraspPlanner
 from alandr.arm.ur3 import load_ur3
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.msg import ArmAction, DeliverAction, DeliverFeedback, DeliverResult, NavigateAction
 from alandr.nodes import nav_common
 from alandr.nodes.action_client import GoalClient
@@ -126,7 +127,7 @@ class TaskNode:
 
     def _on_start_pose(self, msg):
         p = msg.pose
-        self.start_pose = (p.position.x, p.position.y, nav_common.yaw_from_quaternion(p.orientation))
+        self.start_pose = (p.position.x, p.position.y, yaw_from_quaternion(p.orientation))
 
     def _on_map(self, msg):
         self.map_msg = msg
@@ -228,7 +229,7 @@ class TaskNode:
         try:
             rospy.wait_for_service('sim/get_block_pose', 5.0)
             b = rospy.ServiceProxy('sim/get_block_pose', GetBlockPose)()
-            block = (b.x, b.y, nav_common.yaw_from_quaternion(Quaternion(x=b.qx, y=b.qy, z=b.qz, w=b.qw)))
+            block = (b.x, b.y, yaw_from_quaternion(Quaternion(x=b.qx, y=b.qy, z=b.qz, w=b.qw)))
         except (rospy.ROSException, rospy.ServiceException) as err:
             rospy.logwarn(f'task_node: sim/get_block_pose: {err}')
         if self.start_pose is None:

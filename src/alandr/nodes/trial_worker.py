@@ -32,6 +32,7 @@ from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import UInt32
 from tf2_msgs.msg import TFMessage
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.msg import DeliverAction, DeliverGoal, FollowPathActionGoal, FollowPathActionResult
 from alandr.nodes.action_client import GoalClient
 from alandr.sim.world import load_world
@@ -225,8 +226,7 @@ class Worker:
         if t - self.last_gt < 0.1:
             return
         self.last_gt = t
-        q = msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        yaw = yaw_from_quaternion(msg.pose.pose.orientation)
         with self.lock:
             if self.tracking is not None:
                 self.tracking.add(t, (msg.pose.pose.position.x, msg.pose.pose.position.y, yaw))

@@ -9,9 +9,9 @@ defaults (the simulator's default start pose); stderr says which. launch/replay_
 rosbag reindex) or a value is not a number.
 """
 import argparse
-import math
 import sys
 
+from alandr.figures.geometry import yaw_from_quaternion
 from alandr.tools.replay_slam import open_bag
 
 
@@ -21,8 +21,8 @@ def start_pose_from_bag(path, topic='/sim/start_pose'):
     with open_bag(path) as bag:
         try:
             for _, msg, _ in bag.read_messages(topics=[topic]):
-                p, q = msg.pose.position, msg.pose.orientation
-                return (p.x, p.y, math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+                p = msg.pose.position
+                return (p.x, p.y, yaw_from_quaternion(msg.pose.orientation))
         except rosbag.ROSBagException as err:
             raise ValueError(f'{path}: cannot read bag: {err}') from err
     return None

@@ -14,13 +14,12 @@ worlds/scene1.yaml. Exits 1 with a message for a missing or unreadable bag or wo
 """
 import argparse
 import json
-import math
 import pathlib
 import sys
 
 import numpy as np
 
-from alandr.figures.geometry import compose, interpolate, inverse, transform_points
+from alandr.figures.geometry import compose, interpolate, inverse, transform_points, yaw_from_quaternion
 from alandr.figures.mission import MissionData, Scan, laser_pose_from_robot, render
 from alandr.mapping.map_files import OccupancyMap
 from alandr.robot import DEFAULT_FILE as ROBOT_FILE, load_robot
@@ -31,18 +30,14 @@ TOPICS = ['/map', '/plan', '/ground_truth', '/slam_out_pose', '/amcl_pose', '/si
           '/sim/collisions', '/task/state', '/scan', '/tf_static']
 
 
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def pose2d(p):
     """(x, y, yaw) of a geometry_msgs/Pose."""
-    return (p.position.x, p.position.y, yaw_of(p.orientation))
+    return (p.position.x, p.position.y, yaw_from_quaternion(p.orientation))
 
 
 def tf2d(t):
     """(x, y, yaw) of a geometry_msgs/Transform."""
-    return (t.translation.x, t.translation.y, yaw_of(t.rotation))
+    return (t.translation.x, t.translation.y, yaw_from_quaternion(t.rotation))
 
 
 def grid_from_msg(msg):
