@@ -252,6 +252,14 @@ class ScrewChain:
         p = np.add(theta[:, None] * self._v, c1[:, None] * self._Wv + (theta - s)[:, None] * self._W2v, out=self._p)
         return R, p
 
+    def _tool_pose(self, R, p):
+        """T_sb from the product of the joints' transforms (R, p) and the home pose M."""
+        T = np.empty((4, 4))
+        T[:3, :3] = R @ self.M[:3, :3]
+        T[:3, 3] = R @ self.M[:3, 3] + p
+        T[3] = (0.0, 0.0, 0.0, 1.0)
+        return T
+
     def fk(self, theta):
         """T_sb(theta) (MR Eq. 4.14)."""
         R_i, p_i = self._joint_transforms(theta)
@@ -260,11 +268,7 @@ class ScrewChain:
         for i in range(1, self.n):
             p = R @ p_i[i] + p
             R = R @ R_i[i]
-        T = np.empty((4, 4))
-        T[:3, :3] = R @ self.M[:3, :3]
-        T[:3, 3] = R @ self.M[:3, 3] + p
-        T[3] = (0.0, 0.0, 0.0, 1.0)
-        return T
+        return self._tool_pose(R, p)
 
     def fk_jacobian(self, theta):
         """(T_sb, J_s) at theta in one pass: Ad of the running product applied to each screw axis (MR Eq. 5.11)."""
@@ -282,8 +286,4 @@ class ScrewChain:
             J[3:, i] += R @ v[i]
             p = R @ p_i[i] + p
             R = R @ R_i[i]
-        T = np.empty((4, 4))
-        T[:3, :3] = R @ self.M[:3, :3]
-        T[:3, 3] = R @ self.M[:3, 3] + p
-        T[3] = (0.0, 0.0, 0.0, 1.0)
-        return T, J
+        return self._tool_pose(R, p), J
