@@ -93,6 +93,21 @@ def test_singular_targets_converge():
         assert err_p <= 1e-3 and err_w <= 0.01
 
 
+def test_undamped_newton_from_a_singular_seed():
+    """damping 0 (pure Newton) is allowed: seeded exactly at a singular configuration, J J^T cannot be inverted and
+    the step is the pseudo-inverse's instead (it raised numpy's LinAlgError before)."""
+    solver = IKSolver(UR3, IKParams(damping=0.0))
+    for q in ([0, 0, 0, 0, 0, 0], [0.3, -0.6, 1.1, -0.4, 0.0, 0.2], [0.5, 0.2, 0.0, 0.0, 0.0, 0.0]):
+        T_d = UR3.fk(q)
+        result = solver.solve(T_d, np.array(q))
+        assert result.success, result.reason
+        err_p, err_w = _errors(UR3.fk(result.q), T_d)
+        assert err_p <= 1e-3 and err_w <= 0.01
+        T_d = UR3.fk(np.array(q) + 0.3)
+        result = solver.solve(T_d, np.array(q))
+        assert result.success, result.reason
+
+
 def test_bad_input_is_refused():
     solver = IKSolver(UR3)
     with pytest.raises(ValueError, match='4 x 4'):

@@ -375,7 +375,11 @@ class IKSolver:
             lam2 = np.where(manipulability < w0, (p.damping * (1.0 - manipulability / w0)) ** 2, 0.0)
             lam2 *= np.minimum(1.0, (err_p + err_w) / p.damping_error_scale)
             A += lam2[:, None, None] * self._eye6
-        dq = (J.transpose(0, 2, 1) @ np.linalg.solve(A, e[:, :, None]))[..., 0]
+        try:
+            x = np.linalg.solve(A, e[:, :, None])
+        except np.linalg.LinAlgError:
+            x = np.linalg.pinv(A) @ e[:, :, None]  # J J^T singular (damping 0 at a singularity): minimum-norm step
+        dq = (J.transpose(0, 2, 1) @ x)[..., 0]
         norm = np.sqrt((dq * dq).sum(axis=1))
         scale = np.where(active, np.minimum(1.0, max_step / np.maximum(norm, 1e-300)), 0.0)
         return dq * scale[:, None]
