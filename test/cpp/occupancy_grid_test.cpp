@@ -94,10 +94,6 @@ TEST(OccupancyGrid, RayMarksCrossedCellsFreeAndEndCellOccupied)
   g.integrateRay(Eigen::Vector2d(15.5, 2.5), Eigen::Vector2d(40.5, 2.5), true);
   EXPECT_LT(g.logOdds(19, 2), 0.0f);
   EXPECT_EQ(g.knownCells().max(), Eigen::Vector2i(19, 2));
-  const auto v = g.toOccupancyValues();
-  EXPECT_EQ(v[static_cast<size_t>(g.index(10, 2))], 100);
-  EXPECT_EQ(v[static_cast<size_t>(g.index(3, 2))], 0);
-  EXPECT_EQ(v[static_cast<size_t>(g.index(3, 0))], -1);
 }
 
 // Textbook all-octant Bresenham: the cells from (x0, y0) up to, excluding, (x1, y1).

@@ -129,8 +129,6 @@ public:
   {
     return y * limits_.sizeX() + x;
   }
-  /// Occupancy in the nav_msgs/OccupancyGrid convention: -1 unknown, 0 free ... 100 occupied, row-major.
-  std::vector<int8_t> toOccupancyValues(double occupied_threshold = 0.5) const;
 
   /// Grows the grid by the given number of cells on each side (>= 0), keeping cell contents in place in the world.
   void grow(int add_left, int add_bottom, int add_right, int add_top);

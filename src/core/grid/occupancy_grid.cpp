@@ -380,20 +380,6 @@ void OccupancyGrid::walkFree(int x0, int y0, int x1, int y1)
                   });
 }
 
-std::vector<int8_t> OccupancyGrid::toOccupancyValues(double occupied_threshold) const
-{
-  std::vector<int8_t> out(cells_.size(), -1);
-  for (size_t i = 0; i < cells_.size(); ++i)
-  {
-    if (cells_[i].logodds == 0.0f)
-    {
-      continue;
-    }
-    out[i] = probabilityOf(cells_[i].logodds) > occupied_threshold ? 100 : 0;
-  }
-  return out;
-}
-
 void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_top)
 {
   if (add_left < 0 || add_bottom < 0 || add_right < 0 || add_top < 0)

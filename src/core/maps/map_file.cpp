@@ -331,6 +331,19 @@ struct PgmHeader
   size_t pixels_at = 0;  ///< offset just past the maxval token
 };
 
+/// The whole file as bytes; MapFileError "<what> '<path>': cannot open: <reason>" when it cannot be read.
+std::string readWholeFile(const std::string& path, const char* what)
+{
+  std::ifstream f(path, std::ios::binary);
+  if (!f)
+  {
+    throw MapFileError(std::string(what) + " '" + path + "': cannot open: " + std::strerror(errno));
+  }
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 /// Reads and checks the magic number, width, height and maxval; refuses an image of more than MAX_MAP_CELLS cells.
 PgmHeader readPgmHeader(const std::string& data, const std::string& path)
 {
@@ -464,26 +477,12 @@ MapMetadata parseMapYaml(const std::string& text, const std::string& source)
 
 MapMetadata readMapYaml(const std::string& yaml_path)
 {
-  std::ifstream f(yaml_path, std::ios::binary);
-  if (!f)
-  {
-    throw MapFileError("map file '" + yaml_path + "': cannot open: " + std::strerror(errno));
-  }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parseMapYaml(ss.str(), yaml_path);
+  return parseMapYaml(readWholeFile(yaml_path, "map file"), yaml_path);
 }
 
 GrayImage readPgm(const std::string& path)
 {
-  std::ifstream f(path, std::ios::binary);
-  if (!f)
-  {
-    throw MapFileError("image file '" + path + "': cannot open: " + std::strerror(errno));
-  }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  const std::string data = ss.str();
+  const std::string data = readWholeFile(path, "image file");
   const PgmHeader header = readPgmHeader(data, path);
   GrayImage img;
   img.width = header.width;
