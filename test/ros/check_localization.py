@@ -267,9 +267,10 @@ class LocalizationTest(unittest.TestCase):
                 msg.header.stamp -= rospy.Duration.from_sec(stale_s)
                 pub.publish(msg)
 
-        rospy.Subscriber('scan', LaserScan, republish, queue_size=10)
+        sub = rospy.Subscriber('scan', LaserScan, republish, queue_size=10)
         t0 = rospy.get_time()
         self.drive_for(float(rospy.get_param('~duration_s', 20.0)), 120.0)
+        sub.unregister()  # a republish after the test raced the publisher's close at shutdown ("bad callback")
         errors = [e for e in (error_of(m, self.truth) for m in self.estimates.since(t0)) if e is not None]
         clears = [m for m in logs if 'clear' in m.lower()]
         stale = [m for m in logs if 'stale' in m]
