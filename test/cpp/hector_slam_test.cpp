@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // HectorSlam processor: tracking with noisy odometry in a synthetic room, the initial pose, map update thresholds,
 // pause, too few points, time jumping back (reset) versus small backsteps (kept), map growth reported, the heading
-// correction limit on a turn, submaps (two active, each full after twice submap_scans updates, handed out once),
-// bad params.
+// correction limit on a turn, the same poses whatever the map or submap size, submaps (two active, each full after
+// twice submap_scans updates, handed out once), bad params.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "alandr/slam/hector_slam.h"
@@ -212,6 +214,70 @@ TEST(HectorSlam, GrowingMapIsReported)
   const auto f = fixed.update(scanAt(Pose2D(), Pose2D(), 0));
   EXPECT_TRUE(f.extent.near_edge);
   EXPECT_NE(f.message.find("near the map edge"), std::string::npos) << f.message;
+}
+
+TEST(HectorSlam, TheTrajectoryDoesNotDependOnTheMapSize)
+{
+  // A 180-degree lidar reaching 8 m goes round the 10 m x 8 m room in 0.6 m steps and 45-degree turns with noisy
+  // odometry (the SICK file's defaults: smoothed coarse levels, heading seeds, like the sparse real logs), so that
+  // each scan sees walls beyond a small map's edge. A map that has to grow and one that holds the room from the start
+  // must give the same poses (up to rounding): outside the grid is unknown, as an unknown cell inside is. It scored
+  // 0.5 on the smoothed levels, where an unknown cell scores 0, so a heading seed that pushed points off the grid could
+  // win (submaps here: 0.29 m apart; ACES with map_size 512: 3.13 m ATE instead of 1.41 m).
+  auto run = [](bool submaps, int size)
+  {
+    SlamParams p;
+    p.laser_max_dist = 8.0;
+    if (submaps)
+    {
+      p.submap_scans = 10;
+      p.submap_size = size;
+    }
+    else
+    {
+      p.map_size = size;
+    }
+    p.initial_pose = Pose2D(-3.8, -3.0, 0.0);
+    HectorSlam slam(p);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n_t(0.0, 0.01), n_r(0.0, 0.01);
+    Pose2D truth = p.initial_pose, odom;
+    std::vector<Pose2D> poses;
+    int grown = 0;
+    for (int k = 0; k < 80; ++k)
+    {
+      ScanInput in;
+      in.stamp = 0.5 * k;
+      in.points_base = alandr_test::simulateScan(alandr_test::roomWorld(), truth, 180, M_PI * 179.0 / 180.0, 8.0);
+      in.has_odom = true;
+      in.odom_pose = odom;
+      const auto r = slam.update(in);
+      poses.push_back(r.pose);
+      grown += r.extent.grown ? 1 : 0;
+      // Round the room anticlockwise: along a wall, then a quarter turn in five steps near each corner.
+      const bool turn = (k % 14) >= 12;
+      const Pose2D step = turn ? Pose2D(0.1, 0.0, M_PI / 4.0) : Pose2D(0.6, 0.0, 0.0);
+      truth = compose(truth, step);
+      odom = compose(odom, Pose2D(step.x * 1.03 + n_t(rng), n_t(rng), step.theta + n_r(rng)));
+    }
+    return std::make_pair(poses, grown);
+  };
+  for (const bool submaps : {false, true})
+  {
+    const auto small = run(submaps, 32);
+    const auto large = run(submaps, 1024);
+    EXPECT_GT(small.second, 3) << "the small map grows";
+    EXPECT_EQ(large.second, 0) << "the large map holds the room";
+    ASSERT_EQ(small.first.size(), large.first.size());
+    double worst = 0.0;
+    for (size_t k = 0; k < small.first.size(); ++k)
+    {
+      const Pose2D& a = small.first[k];
+      const Pose2D& b = large.first[k];
+      worst = std::max({worst, std::hypot(a.x - b.x, a.y - b.y), std::abs(alandr::angleDiff(a.theta, b.theta))});
+    }
+    EXPECT_LT(worst, 1e-9) << (submaps ? "submaps" : "one map") << ": sizes 32 and 1024 (m or rad)";
+  }
 }
 
 TEST(HectorSlam, ResetWithPoseRestarts)

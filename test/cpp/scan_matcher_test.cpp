@@ -19,6 +19,7 @@ using alandr::Pose2D;
 using alandr::grid::MapLimits;
 using alandr::grid::OccupancyGrid;
 using alandr::grid::OccupancyGridParams;
+using alandr::slam::MatchResult;
 using alandr::slam::MultiResMap;
 using alandr::slam::ScanMatcher;
 
@@ -116,6 +117,38 @@ TEST(Interpolation, ValueAtCellCentresEqualsCellValue)
     }
   }
   EXPECT_DOUBLE_EQ(alandr::slam::interpolate(g, Eigen::Vector2d(-5, -5)).value, 0.5) << "outside: unknown";
+}
+
+TEST(ScanMatcher, APointOutsideTheGridScoresAsAnUnknownCell)
+{
+  // Beyond the grid nothing was seen: a point there must score what an unknown cell inside scores (0.5 on the
+  // probability, 0 on the smoothed field), or a heading seed that pushes points off the grid would win the rotation
+  // search's score comparison. One occupied cell at (10, 10); the points sit 5 cells or 1 m from the grid.
+  for (const bool smooth : {false, true})
+  {
+    OccupancyGridParams params;
+    params.smooth_match_field = smooth;
+    OccupancyGrid g(MapLimits(0.05, Eigen::Vector2d(0, 0), 40, 40), params);
+    for (int k = 0; k < 5; ++k)
+    {
+      g.beginScan();
+      g.updateOccupied(g.index(10, 10));
+    }
+    const double unknown = g.unknownMatchValue();
+    EXPECT_EQ(unknown, smooth ? 0.0 : 0.5);
+    EXPECT_EQ(g.matchValue(30, 30), static_cast<float>(unknown)) << "an unknown cell inside";
+    ScanMatcher m;
+    const Pose2D at(0.0, 0.0, 0.0);
+    const MatchResult inside = m.match(g, {Eigen::Vector2d(1.5, 1.5)}, at, 0, at);
+    for (const Eigen::Vector2d& p :
+         {Eigen::Vector2d(-0.25, 1.0), Eigen::Vector2d(1.0, 3.0), Eigen::Vector2d(3.0, -1.0)})
+    {
+      const MatchResult outside = m.match(g, {p}, at, 0, at);
+      EXPECT_EQ(outside.score, inside.score) << "smooth " << smooth << ", point " << p.transpose();
+      EXPECT_EQ(outside.score, unknown);
+    }
+    EXPECT_EQ(alandr::slam::interpolate(g, Eigen::Vector2d(-5, -5)).value, unknown) << "interpolate outside";
+  }
 }
 
 TEST(Sampling, DispatchedLoopGivesTheScalarLoopsNumbersToTheLastBit)

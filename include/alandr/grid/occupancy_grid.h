@@ -103,6 +103,11 @@ public:
     return limits_.contains(Eigen::Vector2i(x, y)) ? probabilityOf(cells_[static_cast<size_t>(index(x, y))].logodds)
                                                    : 0.5f;
   }
+  /// Matching field value of a cell never updated: 0.5 (the probability), or 0 with smooth_match_field.
+  float unknownMatchValue() const
+  {
+    return params_.smooth_match_field ? 0.0f : 0.5f;
+  }
   /// Matching field value of a cell (see OccupancyGridParams::smooth_match_field).
   float matchValue(int x, int y) const
   {

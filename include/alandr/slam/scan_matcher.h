@@ -26,8 +26,8 @@ struct MapSample
   Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
 };
 
-/// Bilinear interpolation of the grid's occupancy probability between cell centres (centre of cell i at i + 0.5).
-/// Outside the grid: value 0.5, zero gradient.
+/// Bilinear interpolation of the grid's matching values between cell centres (centre of cell i at i + 0.5).
+/// Outside the grid: the value of an unknown cell (OccupancyGrid::unknownMatchValue), zero gradient.
 MapSample interpolate(const grid::OccupancyGrid& grid, const Eigen::Vector2d& p_map);
 
 struct ScanMatcherParams

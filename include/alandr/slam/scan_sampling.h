@@ -23,12 +23,13 @@ struct SampleFrame
   double inv_res = 0.0;             ///< cells per metre
   double c = 1.0, s = 0.0;          ///< cos, sin of the pose's heading
   double ox = 0.0, oy = 0.0;        ///< the pose's position in centre-based cell coordinates
+  double outside = 0.5;             ///< the value of a point outside the grid: the grid's value of an unknown cell
 };
 
 /// Writes (gx, gy, jt, 1 - value) for every point inside the grid with a non-zero gradient into terms, 4 doubles per
 /// point, in point order; gx, gy are per metre, jt = d value / d theta. terms must hold 4 * (n + 1) doubles (the AVX2
 /// loop stores a row past the last kept one). Returns the number of points written; score gets the sum, in point
-/// order, of the map values (0.5 for a point outside the grid).
+/// order, of the map values (f.outside for a point outside the grid).
 int samplePoints(const SampleFrame& f, const Eigen::Vector2d* points, size_t n, double* terms, double& score);
 /// The scalar loop alone (samplePoints uses it when the CPU lacks AVX2, and for the last n % 4 points).
 int samplePointsScalar(const SampleFrame& f, const Eigen::Vector2d* points, size_t n, double* terms, double& score);

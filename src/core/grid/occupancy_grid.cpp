@@ -129,7 +129,7 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams&
   l_occ_ = logit(params.update_factor_occupied);
   const size_t n = static_cast<size_t>(limits.sizeX()) * static_cast<size_t>(limits.sizeY());
   cells_.assign(n, Cell());
-  match_.assign(n, params_.smooth_match_field ? 0.0f : 0.5f);
+  match_.assign(n, unknownMatchValue());
   if (params_.smooth_match_field)
   {
     field_sum_.assign(n, 0.0f);
@@ -391,7 +391,7 @@ void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_to
   const Eigen::Vector2d origin = limits_.origin() - Eigen::Vector2d(add_left, add_bottom) * limits_.resolution();
   const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
   std::vector<Cell, HugePageAllocator<Cell>> grown(n);
-  std::vector<float, HugePageAllocator<float>> grown_match(n, params_.smooth_match_field ? 0.0f : 0.5f);
+  std::vector<float, HugePageAllocator<float>> grown_match(n, unknownMatchValue());
   std::vector<float, HugePageAllocator<float>> grown_sum(field_sum_.empty() ? 0 : n, 0.0f);
   for (int y = 0; y < old_y; ++y)
   {
@@ -415,7 +415,7 @@ void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_to
 void OccupancyGrid::clear()
 {
   std::fill(cells_.begin(), cells_.end(), Cell());
-  std::fill(match_.begin(), match_.end(), params_.smooth_match_field ? 0.0f : 0.5f);
+  std::fill(match_.begin(), match_.end(), unknownMatchValue());
   std::fill(field_sum_.begin(), field_sum_.end(), 0.0f);
 }
 Eigen::AlignedBox2i OccupancyGrid::knownCells() const

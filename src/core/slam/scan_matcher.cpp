@@ -25,6 +25,7 @@ MapSample interpolate(const grid::OccupancyGrid& grid, const Eigen::Vector2d& p_
   const int sx = grid.limits().sizeX(), sy = grid.limits().sizeY();
   if (x0 < 0 || y0 < 0 || x0 + 1 >= sx || y0 + 1 >= sy)
   {
+    s.value = grid.unknownMatchValue();
     return s;
   }
   const float* p = grid.matchValues() + static_cast<size_t>(y0) * static_cast<size_t>(sx) + x0;
@@ -83,6 +84,7 @@ MatchResult ScanMatcher::match(const grid::OccupancyGrid& grid, const std::vecto
   grid_frame.max_u = grid.limits().sizeX() - 1;
   grid_frame.max_v = grid.limits().sizeY() - 1;
   grid_frame.inv_res = 1.0 / res;
+  grid_frame.outside = grid.unknownMatchValue();
   const double min_step2 = params_.min_step_trans_m * params_.min_step_trans_m;
 
   // The point loop is instantiated with and without the Huber weight: without it (the default) w = 1 and the

@@ -28,7 +28,7 @@ int samplePointsScalar(const SampleFrame& f, const Eigen::Vector2d* points, size
     // (without SSE4.1 std::floor is not inlined).
     if (!(u >= 0.0 && v >= 0.0 && u < max_u && v < max_v))
     {
-      score += 0.5;
+      score += f.outside;
       continue;
     }
     const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
@@ -92,7 +92,7 @@ __attribute__((target("avx2"))) int samplePointsAvx2(const SampleFrame& f, const
     {
       for (int k = 0; k < 4; ++k)
       {
-        score += 0.5;
+        score += f.outside;
       }
       continue;
     }
@@ -132,7 +132,7 @@ __attribute__((target("avx2"))) int samplePointsAvx2(const SampleFrame& f, const
     _mm256_store_pd(values, value);
     for (int k = 0; k < 4; ++k)
     {
-      score += ((in_mask >> k) & 1) ? values[k] : 0.5;
+      score += ((in_mask >> k) & 1) ? values[k] : f.outside;
       _mm256_storeu_pd(terms + 4 * used, rows[k]);
       used += (keep_mask >> k) & 1;
     }
