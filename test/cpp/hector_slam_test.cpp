@@ -254,7 +254,7 @@ TEST(HectorSlam, TheTrajectoryDoesNotDependOnTheMapSize)
       const auto r = slam.update(in);
       poses.push_back(r.pose);
       grown += r.extent.grown ? 1 : 0;
-      // Round the room anticlockwise: along a wall, then a quarter turn in five steps near each corner.
+      // Round the room anticlockwise: twelve steps along a wall, then a quarter turn in two 45-degree steps.
       const bool turn = (k % 14) >= 12;
       const Pose2D step = turn ? Pose2D(0.1, 0.0, M_PI / 4.0) : Pose2D(0.6, 0.0, 0.0);
       truth = compose(truth, step);
