@@ -148,6 +148,7 @@ TEST(ScanMatcher, APointOutsideTheGridScoresAsAnUnknownCell)
       EXPECT_EQ(outside.score, unknown);
     }
     EXPECT_EQ(alandr::slam::interpolate(g, Eigen::Vector2d(-5, -5)).value, unknown) << "interpolate outside";
+    EXPECT_EQ(g.matchValue(-1, 5), static_cast<float>(unknown)) << "matchValue outside";
   }
 }
 

@@ -108,10 +108,10 @@ public:
   {
     return params_.smooth_match_field ? 0.0f : 0.5f;
   }
-  /// Matching field value of a cell (see OccupancyGridParams::smooth_match_field).
+  /// Matching field value of a cell (see OccupancyGridParams::smooth_match_field); outside the grid, an unknown cell's.
   float matchValue(int x, int y) const
   {
-    return limits_.contains(Eigen::Vector2i(x, y)) ? match_[static_cast<size_t>(index(x, y))] : 0.0f;
+    return limits_.contains(Eigen::Vector2i(x, y)) ? match_[static_cast<size_t>(index(x, y))] : unknownMatchValue();
   }
   /// Raw cell array (row-major, x fastest).
   const Cell* cells() const
