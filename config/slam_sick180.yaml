@@ -55,6 +55,8 @@ loop_window_growth_per_m: 0.05    # m of window per m travelled since the last c
 loop_window_max_scale: 2.0        # the windows grow to at most this times the above
 loop_min_score: 0.55
 loop_point_spacing_m: 0.2         # m: the search scores the scan thinned to points this far apart
+loop_retry_distance_m: 1.5        # m: a submap searched in vain is searched again from this far off ...
+loop_retry_angle_rad: 0.5         # rad: ... or turned by this much (0: always)
 loop_min_eigen_ratio: 0.05        # a closure must fix both directions of translation
 loop_sigma_m: 0.05                # m
 loop_sigma_rad: 0.02              # rad

@@ -10,15 +10,15 @@
 // matching + map update, CPU time of the one thread, the back end's share taken out), ate_rmse_m (final trajectory,
 // after rigid 2-D alignment to the reference), ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m,
 // rpe_trans_mean_m, rpe_rot_mean_deg (pose pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes,
-// loop_searches, loop_closures, rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total
-// (getrusage: every thread, reading excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines
-// the reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets
-// trajectory.csv (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order),
-// trajectory_online.csv (the same columns, the pose as given out at each scan) and map.png
-// (the submaps composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up).
-// The reference is a CARMEN log's corrected poses, or /ground_truth in a bag. --map-every N composes the map (as
-// slam_node does for /map) after every N-th scan, outside the front end's time, and adds map_compositions,
-// map_placements (GraphSlamStats) and map_compose_ms_mean / _max / _last (thread CPU per composition).
+// loop_searches, loop_searches_skipped, loop_closures, rejected_closures, optimisations, backend_cpu_ms_total,
+// cpu_ms_per_scan_total (getrusage: every thread, reading excluded), plus diagnostic counts; for --carmen also
+// skipped_lines (reason -> lines the reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the
+// totals on stderr. DIR gets trajectory.csv (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in
+// input order), trajectory_online.csv (the same columns, the pose as given out at each scan) and map.png (the submaps
+// composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up). The reference
+// is a CARMEN log's corrected poses, or /ground_truth in a bag. --map-every N composes the map (as slam_node does for
+// /map) after every N-th scan, outside the front end's time, and adds map_compositions, map_placements (GraphSlamStats)
+// and map_compose_ms_mean / _max / _last (thread CPU per composition).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -345,8 +345,10 @@ int main(int argc, char** argv)
               << ", \"off_pairs\": " << m.off_pairs << ", \"rejected_matches\": " << rejected
               << ", \"too_few_points\": " << skipped << ", \"resets\": " << resets << ", \"map_updates\": " << updates
               << ", \"map_grown\": " << grown << ", \"submaps\": " << g.submaps << ", \"graph_nodes\": " << g.nodes
-              << ", \"loop_searches\": " << g.loop_searches << ", \"loop_closures\": " << g.loop_closures
-              << ", \"rejected_closures\": " << g.rejected_closures << ", \"optimisations\": " << g.optimisations
+              << ", \"loop_searches\": " << g.loop_searches
+              << ", \"loop_searches_skipped\": " << g.loop_searches_skipped
+              << ", \"loop_closures\": " << g.loop_closures << ", \"rejected_closures\": " << g.rejected_closures
+              << ", \"optimisations\": " << g.optimisations
               << ", \"loop_window_max_m\": " << jsonNumber(g.loop_window_max_m)
               << ", \"backend_cpu_ms_total\": " << jsonNumber(g.backend_cpu_ms_total)
               << ", \"cpu_ms_per_scan_total\": " << jsonNumber(cpu_ms_total / static_cast<double>(scans.size()))

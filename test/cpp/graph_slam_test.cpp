@@ -185,6 +185,39 @@ TEST(GraphSlam, TheSearchWindowGrowsWithTheTravelSinceTheLastClosure)
   EXPECT_LT(end_error(growing), 0.15);
 }
 
+TEST(GraphSlam, ASubmapSearchedInVainIsSearchedAgainOnlyFromElsewhere)
+{
+  // Along the ring's straights a search finds only the two side walls (a corridor: no closure); the nodes are 0.2 m
+  // apart and searched every third, so most searches of a submap come 0.6 m after its last one.
+  const Drive d = lap(4.0);
+  SlamParams always = ringParams();
+  always.loop_retry_distance_m = 0.0;
+  always.loop_retry_angle_rad = 0.0;
+  const LapResult every = run(always, d);
+  const LapResult retry = run(ringParams(), d);  // 1.5 m, 0.5 rad
+  SlamParams never = ringParams();
+  never.loop_retry_distance_m = 1e9;
+  never.loop_retry_angle_rad = 1e9;
+  const LapResult once = run(never, d);
+  auto end_error = [&d](const LapResult& r)
+  { return std::hypot(r.final_poses.back().x - d.truth.back().x, r.final_poses.back().y - d.truth.back().y); };
+  std::cout << "searches (skipped), closures, end error: always " << every.stats.loop_searches << " ("
+            << every.stats.loop_searches_skipped << "), " << every.stats.loop_closures << ", " << end_error(every)
+            << " m; retry from 1.5 m " << retry.stats.loop_searches << " (" << retry.stats.loop_searches_skipped
+            << "), " << retry.stats.loop_closures << ", " << end_error(retry) << " m; never again "
+            << once.stats.loop_searches << " (" << once.stats.loop_searches_skipped << "), " << once.stats.loop_closures
+            << ", " << end_error(once) << " m" << std::endl;
+  EXPECT_EQ(every.stats.loop_searches_skipped, 0);
+  EXPECT_GT(retry.stats.loop_searches_skipped, 0);
+  EXPECT_LT(retry.stats.loop_searches, every.stats.loop_searches);
+  EXPECT_LT(once.stats.loop_searches, retry.stats.loop_searches);
+  // Never searching such a submap again misses the start, which the lap's first metres searched in vain.
+  EXPECT_GT(end_error(once), 1.0);
+  // The closure at the lap's end is still found: the robot comes back to the start from far away.
+  EXPECT_GT(retry.stats.loop_closures, 0);
+  EXPECT_LT(end_error(retry), 0.15);
+}
+
 TEST(GraphSlam, AFalseClosureOfferedOnPurposeIsOutVoted)
 {
   // The lap above; in the middle of the east straight, before the slip, a closure is offered that puts the robot

@@ -6,8 +6,9 @@
 // motion, and a new submap becomes a node tied rigidly to the scan that started it; (3) every loop_search_every-th
 // node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton, in
 // every finished submap that shares no scan with an active one and holds a scan taken within loop_search_distance_m
-// of the node's optimised pose (the scan thinned to loop_point_spacing_m; distance and search windows grow with the
-// travel since the last closure, loop_window_growth_per_m); a match scoring at least loop_min_score,
+// of the node's optimised pose, unless its last search closed no loop from within loop_retry_distance_m (the scan
+// thinned to loop_point_spacing_m; distance and search windows grow with the travel since the last closure,
+// loop_window_growth_per_m); a match scoring at least loop_min_score,
 // inside the search window (not on its border) and fixing both directions of translation becomes a loop-closure edge
 // with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at finish()) the graph is optimised
 // with Ceres (pose_graph.h), the first submap held where the start pose put it, so that map = world when the start pose
@@ -41,11 +42,12 @@ namespace slam
 /// What the back end did over a run.
 struct GraphSlamStats
 {
-  int nodes = 0;              ///< scans in the graph
-  int submaps = 0;            ///< submaps started
-  int loop_searches = 0;      ///< node x submap searches run
-  int loop_closures = 0;      ///< closures accepted into the graph
-  int rejected_closures = 0;  ///< closures switched off, or above loop_max_chi2 after the last optimisation
+  int nodes = 0;                  ///< scans in the graph
+  int submaps = 0;                ///< submaps started
+  int loop_searches = 0;          ///< node x submap searches run
+  int loop_searches_skipped = 0;  ///< ... not run: the submap's last search closed nothing, from nearly here
+  int loop_closures = 0;          ///< closures accepted into the graph
+  int rejected_closures = 0;      ///< closures switched off, or above loop_max_chi2 after the last optimisation
   int optimisations = 0;
   double loop_window_max_m = 0.0;     ///< widest linear search window used (loop_window_growth_per_m)
   int map_placements = 0;             ///< finished submaps summed into the composed map, or moved in it (composeMap)
@@ -114,6 +116,8 @@ private:
     int node = -1;                                ///< its node in the graph
     std::unique_ptr<CorrelativeMatcher> matcher;  ///< once finished (never replaced: the search keeps a pointer)
     std::vector<int> scan_nodes;                  ///< the scan nodes inserted into it
+    bool missed = false;                          ///< its last search closed no loop ...
+    Pose2D missed_at;                             ///< ... made from this node pose (loop_retry_distance_m)
   };
   struct ScanPose
   {

@@ -87,6 +87,10 @@ struct SlamParams
   double loop_window_max_scale = 2.0;  ///< ... up to this times the base windows
   double loop_min_score = 0.55;        ///< mean cell probability a closure must reach
   double loop_point_spacing_m = 0.2;   ///< the search scores the scan thinned to points this far apart (0: all)
+  /// A submap whose last search closed no loop is searched again once the node is this far from where that search
+  /// was made, or has turned by loop_retry_angle_rad from it (0: always)
+  double loop_retry_distance_m = 1.5;
+  double loop_retry_angle_rad = 0.5;
   /// A closure's match must fix both directions of translation: the smaller eigenvalue of its Hessian's translation
   /// block at least this fraction of the larger (a corridor's two walls fix only one)
   double loop_min_eigen_ratio = 0.05;

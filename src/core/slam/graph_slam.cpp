@@ -286,12 +286,15 @@ void GraphSlam::searchLoops(const Job& job)
   struct Candidate
   {
     int node;
+    int id;  ///< the submap's
     std::shared_ptr<const Submap> submap;
     const CorrelativeMatcher* matcher;
-    Pose2D seed;  ///< the node's pose in the submap's SLAM-frame coordinates, as the graph has it now
+    Pose2D seed;          ///< the node's pose in the submap's SLAM-frame coordinates, as the graph has it now
+    bool closed = false;  ///< the search gave a closure
   };
   std::vector<Candidate> candidates;
   double linear_window = params_.loop_linear_window_m, angular_window = params_.loop_angular_window_rad;
+  Pose2D at;  // the node's pose in the graph
   {
     std::lock_guard<std::mutex> lock(mutex_);
     // Drift grows with the travel since the last closure, and so do the windows (loop_window_growth_per_m).
@@ -306,15 +309,24 @@ void GraphSlam::searchLoops(const Job& job)
     }
     stats_.loop_window_max_m = std::max(stats_.loop_window_max_m, linear_window);
     const double distance = params_.loop_search_distance_m + linear_window - params_.loop_linear_window_m;
-    const Pose2D at = graph_.pose(job.id);
+    at = graph_.pose(job.id);
     for (int id = 0; id <= job.newest_searchable && id < static_cast<int>(submaps_.size()); ++id)
     {
       const SubmapEntry& e = submaps_[static_cast<size_t>(id)];
-      if (e.matcher && passedNear(e, at, distance))
+      if (!e.matcher || !passedNear(e, at, distance))
       {
-        candidates.push_back(
-            {e.node, e.submap, e.matcher.get(), compose(e.submap->origin, between(graph_.pose(e.node), at))});
+        continue;
       }
+      // Searched in vain from nearly here (loop_retry_distance_m): the scan sees what it saw then.
+      const Pose2D moved = between(e.missed_at, at);
+      if (e.missed && translationNorm(moved) < params_.loop_retry_distance_m &&
+          std::abs(moved.theta) < params_.loop_retry_angle_rad)
+      {
+        ++stats_.loop_searches_skipped;
+        continue;
+      }
+      candidates.push_back(
+          {e.node, id, e.submap, e.matcher.get(), compose(e.submap->origin, between(graph_.pose(e.node), at))});
     }
   }
   const Eigen::Vector3d floor(params_.loop_sigma_m * params_.loop_sigma_m, params_.loop_sigma_m * params_.loop_sigma_m,
@@ -324,7 +336,7 @@ void GraphSlam::searchLoops(const Job& job)
   // fraction of the full one and weighs far walls as much as near ones. The refinement below uses every point.
   std::vector<Eigen::Vector2d> sparse;
   thinPoints(job.points, params_.loop_point_spacing_m, sparse);
-  for (const Candidate& c : candidates)
+  for (Candidate& c : candidates)
   {
     const CorrelativeMatch m = c.matcher->match(sparse, c.seed, linear_window, angular_window);
     if (!m.found || m.at_window_edge)
@@ -347,9 +359,16 @@ void GraphSlam::searchLoops(const Job& job)
     edge.information = (fine.covariance + Eigen::Matrix3d(floor.asDiagonal())).inverse();
     edge.robust = true;
     closures.push_back(edge);
+    c.closed = true;
   }
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.loop_searches += static_cast<int>(candidates.size());
+  for (const Candidate& c : candidates)
+  {
+    SubmapEntry& e = submaps_[static_cast<size_t>(c.id)];
+    e.missed = !c.closed;
+    e.missed_at = at;
+  }
   for (const PoseGraphEdge& edge : closures)
   {
     addClosureEdge(edge);

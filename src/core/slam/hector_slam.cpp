@@ -66,6 +66,8 @@ void SlamParams::validate() const
   require(loop_window_max_scale >= 1.0, "loop_window_max_scale", loop_window_max_scale, "must be >= 1");
   require(loop_min_score > 0.0 && loop_min_score <= 1.0, "loop_min_score", loop_min_score, "must be in (0, 1]");
   require(loop_point_spacing_m >= 0.0, "loop_point_spacing_m", loop_point_spacing_m, "must be >= 0");
+  require(loop_retry_distance_m >= 0.0, "loop_retry_distance_m", loop_retry_distance_m, "must be >= 0");
+  require(loop_retry_angle_rad >= 0.0, "loop_retry_angle_rad", loop_retry_angle_rad, "must be >= 0");
   require(loop_min_eigen_ratio >= 0.0 && loop_min_eigen_ratio <= 1.0, "loop_min_eigen_ratio", loop_min_eigen_ratio,
           "must be in [0, 1]");
   require(loop_sigma_m > 0.0, "loop_sigma_m", loop_sigma_m, "must be > 0");

@@ -185,6 +185,8 @@ const std::map<std::string, Accessor>& accessors()
     dbl("loop_window_max_scale", &SlamParams::loop_window_max_scale);
     dbl("loop_min_score", &SlamParams::loop_min_score);
     dbl("loop_point_spacing_m", &SlamParams::loop_point_spacing_m);
+    dbl("loop_retry_distance_m", &SlamParams::loop_retry_distance_m);
+    dbl("loop_retry_angle_rad", &SlamParams::loop_retry_angle_rad);
     dbl("loop_min_eigen_ratio", &SlamParams::loop_min_eigen_ratio);
     dbl("loop_sigma_m", &SlamParams::loop_sigma_m);
     dbl("loop_sigma_rad", &SlamParams::loop_sigma_rad);
