@@ -211,7 +211,7 @@ TEST(GraphSlam, ASubmapSearchedInVainIsSearchedAgainOnlyFromElsewhere)
   EXPECT_GT(retry.stats.loop_searches_skipped, 0);
   EXPECT_LT(retry.stats.loop_searches, every.stats.loop_searches);
   EXPECT_LT(once.stats.loop_searches, retry.stats.loop_searches);
-  // Never searching such a submap again misses the start, which the lap's first metres searched in vain.
+  // Never searching such a submap again misses the closure with the first submaps, searched in vain on the way out.
   EXPECT_GT(end_error(once), 1.0);
   // The closure at the lap's end is still found: the robot comes back to the start from far away.
   EXPECT_GT(retry.stats.loop_closures, 0);

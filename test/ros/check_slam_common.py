@@ -99,7 +99,8 @@ def map_surface_fraction(buf, world, surface_cells):
     res = grid.info.resolution
     mx = grid.info.origin.position.x + (ix + 0.5) * res
     my = grid.info.origin.position.y + (iy + 0.5) * res
-    c, s = math.cos(yaw_from_quaternion(tr.transform.rotation)), math.sin(yaw_from_quaternion(tr.transform.rotation))
+    yaw = yaw_from_quaternion(tr.transform.rotation)
+    c, s = math.cos(yaw), math.sin(yaw)
     t = tr.transform.translation
     d = surface_distance(world, t.x + c * mx - s * my, t.y + s * mx + c * my)
     frac = float(np.mean(d <= surface_cells * res + 1e-6))  # a cell next to a wall lies one cell from it, to rounding
