@@ -63,6 +63,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/localization_kidnap.test)
   # Issue 16: stale scans on /scan are dropped, never a tf buffer clear.
   add_rostest(test/ros/localization_stale_scans.test)
+  # A looping bag (rosbag play -l): the clock and the odometry jump back at each pass; both passes tracked.
+  add_rostest(test/ros/localization_looping_bag.test)
   # mapping.launch writes a map_server map (short route, temp folder): loads in map_files and map_server, equals the
   # SLAM map, occupied cells on real surfaces.
   add_rostest(test/ros/mapping_save.test)
