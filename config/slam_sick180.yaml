@@ -36,6 +36,7 @@ match_min_score: 0.0
 match_rotation_search: 0.18       # rad: heading seeds for scans 15-20 deg apart
 match_rotation_search_step: 0.087
 match_rotation_search_margin: 0.02
+match_seed_check_margin: 0.02     # a match this far below the prediction's score is redone from it (< 0: off)
 match_min_points: 10
 map_grow: true
 map_edge_margin: 1.0              # m

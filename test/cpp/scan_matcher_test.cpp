@@ -279,6 +279,51 @@ TEST_P(MatcherConvergence, ThreeLevelsFrom50cm20deg)
 
 INSTANTIATE_TEST_SUITE_P(PlainAndSmoothed, MatcherConvergence, ::testing::Values(false, true));
 
+TEST(MultiResMap, TheSeedCheckKeepsNoMatchThatScoresBelowItsSeed)
+{
+  // The real-log settings (three levels, smoothed from level 1, the odometry prior) on a map of the room seen from
+  // two nearby poses with a 180-degree lidar; scans from up to 2 m away, turned by 90-150 deg, see much that the map
+  // does not hold, and are seeded up to 0.5 m / 30 deg off. Without the check some matches end scoring below their
+  // seed: the coarse levels pull them into a worse fit.
+  OccupancyGridParams gp;
+  auto map = std::make_unique<MultiResMap>(MapLimits(0.05, Eigen::Vector2d(-6.4123, -6.3877), 256, 256), 3, gp, 1);
+  const auto world = alandr_test::roomWorld();
+  const double fov = M_PI * 179.0 / 180.0;
+  for (const Pose2D& p : {Pose2D(-1.0, -1.0, 0.0), Pose2D(-0.6, -1.2, 0.3)})
+  {
+    map->integrate(alandr_test::simulateScan(world, p, 180, fov, 8.0), p, p, false, 0.0);
+  }
+  alandr::slam::ScanMatcherParams mp;
+  mp.prior_weight_trans = 30.0;
+  const ScanMatcher m(mp);
+  const double margin = 0.02;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int below_without = 0;
+  const int trials = 1000;
+  for (int t = 0; t < trials; ++t)
+  {
+    const double turn = alandr::deg2rad(120.0 + 30.0 * u(rng)) * (u(rng) < 0.0 ? -1.0 : 1.0);
+    const Pose2D truth(-0.8 + 2.0 * u(rng), -1.1 + 2.0 * u(rng), turn);
+    const auto pts = alandr_test::simulateScan(world, truth, 180, fov, 8.0);
+    const Pose2D seed(truth.x + 0.5 * u(rng), truth.y + 0.5 * u(rng), truth.theta + alandr::deg2rad(30.0) * u(rng));
+    const double seed_score = m.match(map->finest(), pts, seed, 0).score;
+    const MatchResult plain = map->match(m, pts, seed, {6, 4, 4}, seed);
+    const MatchResult checked = map->match(m, pts, seed, {6, 4, 4}, seed, alandr::slam::RotationSearch(), margin);
+    below_without += plain.score < seed_score - margin;
+    EXPECT_GE(checked.score, seed_score - margin) << "trial " << t;
+    EXPECT_GE(checked.score, plain.score) << "trial " << t;
+    if (plain.score >= seed_score - margin)
+    {
+      EXPECT_EQ(checked.pose.x, plain.pose.x) << "trial " << t << ": only a match below its seed is redone";
+      EXPECT_EQ(checked.pose.theta, plain.pose.theta) << "trial " << t;
+    }
+  }
+  std::cout << trials << " seeds: " << below_without << " matches ended more than " << margin
+            << " below their seed's score without the check, none with it" << std::endl;
+  EXPECT_GT(below_without, 5) << "the scenario must produce such matches for the test to mean anything";
+}
+
 TEST(ScanMatcher, CovarianceIsLongAlongACorridorOnly)
 {
   // In a corridor the position along its axis is unobservable: the covariance must be large along the axis and

@@ -68,10 +68,13 @@ struct SlamParams
   double match_rotation_search = 0.18;  ///< rad: also try heading seeds up to +- this on the coarsest level (0: off)
   double match_rotation_search_step = 0.087;   ///< rad between those seeds
   double match_rotation_search_margin = 0.02;  ///< score a seed must gain over the odometry seed
-  int match_min_points = 10;                   ///< fewer usable scan points: no matching, prediction kept
-  bool map_grow = true;                        ///< grow the map when end points come within map_edge_margin of its edge
-  double map_edge_margin = 1.0;                ///< m
-  double time_jump_reset_s = 3.0;              ///< time stepping back by more than this resets SLAM
+  /// A match scoring more than this (mean map value) below the prediction on the finest level is matched again there
+  /// from the prediction, and the better one kept (MultiResMap::match); < 0: no check (hector)
+  double match_seed_check_margin = 0.02;
+  int match_min_points = 10;       ///< fewer usable scan points: no matching, prediction kept
+  bool map_grow = true;            ///< grow the map when end points come within map_edge_margin of its edge
+  double map_edge_margin = 1.0;    ///< m
+  double time_jump_reset_s = 3.0;  ///< time stepping back by more than this resets SLAM
   // Submaps (not in hector)
   int submap_scans = 0;   ///< map updates between submap starts (each submap gets twice this); 0 = one map (hector)
   int submap_size = 512;  ///< cells per side of a new submap, centred on the robot (it grows as the map does)

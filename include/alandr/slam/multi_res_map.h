@@ -60,10 +60,15 @@ public:
 
   /// Coarse-to-fine matching: iterations[l] Gauss-Newton steps on level l (missing entries use the last one).
   /// With a RotationSearch the coarsest level is also started from other headings and the best score is kept.
-  /// Returns the finest level's result (iterations summed over levels).
+  /// With seed_check_margin >= 0 the result is checked against the seed on the finest level: where the seed's score
+  /// is more than the margin above the result's (the coarse levels can pull a scan that overlaps the map little into
+  /// a fit worse than where it started), the finest level is matched again from the seed and the better of the two
+  /// kept, or the seed itself (no iterations) when that one too ends more than the margin below it. So the result
+  /// never scores more than the margin below the seed. Returns the finest level's result (iterations summed over
+  /// levels).
   MatchResult match(const ScanMatcher& matcher, const std::vector<Eigen::Vector2d>& points_base, const Pose2D& seed,
                     const std::vector<int>& iterations, const Pose2D& prior,
-                    const RotationSearch& search = RotationSearch()) const;
+                    const RotationSearch& search = RotationSearch(), double seed_check_margin = -1.0) const;
 
   /// Integrates a scan: end points (base frame, m) seen from 'laser_in_map' by the robot at 'base_in_map'.
   /// With allow_grow the map is first enlarged to hold every end point plus margin_m.

@@ -53,6 +53,8 @@ void SlamParams::validate() const
           "must be >= 0");
   require(match_rotation_search >= 0.0, "match_rotation_search", match_rotation_search, "must be >= 0");
   require(match_rotation_search_step > 0.0, "match_rotation_search_step", match_rotation_search_step, "must be > 0");
+  require(std::isfinite(match_seed_check_margin), "match_seed_check_margin", match_seed_check_margin,
+          "must be finite (< 0: no check)");
   require(map_edge_margin >= 0.0, "map_edge_margin", map_edge_margin, "must be >= 0");
   require(time_jump_reset_s > 0.0, "time_jump_reset_s", time_jump_reset_s, "must be > 0");
   require(submap_scans >= 0, "submap_scans", submap_scans, "must be >= 0 (0: one map)");
@@ -235,7 +237,7 @@ bool HectorSlam::correct(const ScanInput& scan, const Prediction& prediction, Sl
   search.step_rad = params_.match_rotation_search_step;
   search.score_margin = params_.match_rotation_search_margin;
   r.match = map().match(prediction.still ? still_matcher_ : matcher_, scan.points_base, prediction.pose,
-                        params_.match_iterations, prediction.pose, search);
+                        params_.match_iterations, prediction.pose, search, params_.match_seed_check_margin);
   const Pose2D corr = between(prediction.pose, r.match.pose);
   const bool too_far = translationNorm(corr) > params_.match_max_correction_m ||
                        std::abs(corr.theta) > params_.match_max_correction_rad +

@@ -36,7 +36,7 @@ MultiResMap::MultiResMap(const grid::MapLimits& finest, int levels, const grid::
 
 MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eigen::Vector2d>& points_base,
                                const Pose2D& seed, const std::vector<int>& iterations, const Pose2D& prior,
-                               const RotationSearch& search) const
+                               const RotationSearch& search, double seed_check_margin) const
 {
   MatchResult r;
   r.pose = seed;
@@ -87,6 +87,26 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
     {
       r = matcher.match(g, *pts, r.pose, n, prior, l == 0);
       total += r.iterations;
+    }
+  }
+  if (seed_check_margin >= 0.0 && levels() > 1)
+  {
+    // Scored as the result is: on the finest level, every point.
+    const grid::OccupancyGrid& finest = *grids_.front();
+    const double seed_score = matcher.match(finest, points_base, seed, 0, prior, false).score;
+    if (seed_score > r.score + seed_check_margin)
+    {
+      const int n = iterations.empty() ? 3 : iterations.front();
+      const MatchResult again = matcher.match(finest, points_base, seed, n, prior, true);
+      total += again.iterations;
+      if (!again.degenerate && again.score > r.score)
+      {
+        r = again;
+      }
+      if (r.score < seed_score - seed_check_margin)
+      {
+        r = matcher.match(finest, points_base, seed, 0, prior, true);  // the seed itself scores best
+      }
     }
   }
   r.iterations = total;

@@ -170,6 +170,7 @@ const std::map<std::string, Accessor>& accessors()
     dbl("match_rotation_search", &SlamParams::match_rotation_search);
     dbl("match_rotation_search_step", &SlamParams::match_rotation_search_step);
     dbl("match_rotation_search_margin", &SlamParams::match_rotation_search_margin);
+    dbl("match_seed_check_margin", &SlamParams::match_seed_check_margin);
     integer("match_min_points", &SlamParams::match_min_points);
     boolean("map_grow", &SlamParams::map_grow);
     dbl("map_edge_margin", &SlamParams::map_edge_margin);
