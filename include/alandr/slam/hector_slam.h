@@ -69,7 +69,8 @@ struct SlamParams
   double match_rotation_search_step = 0.087;   ///< rad between those seeds
   double match_rotation_search_margin = 0.02;  ///< score a seed must gain over the odometry seed
   /// A match scoring more than this (mean map value) below the prediction on the finest level is matched again there
-  /// from the prediction, and the better one kept (MultiResMap::match); < 0: no check (hector)
+  /// from the prediction and the better one kept, or the prediction itself when both end more than this below it
+  /// (MultiResMap::match); < 0: no check (hector)
   double match_seed_check_margin = 0.02;
   int match_min_points = 10;       ///< fewer usable scan points: no matching, prediction kept
   bool map_grow = true;            ///< grow the map when end points come within map_edge_margin of its edge

@@ -41,6 +41,13 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
   MatchResult r;
   r.pose = seed;
   int total = 0;
+  // Gauss-Newton steps on level l: iterations[l], the last entry for levels beyond it, 3 without any.
+  auto steps = [&iterations](int l)
+  {
+    return iterations.empty()
+               ? 3
+               : iterations[static_cast<size_t>(std::min<int>(l, static_cast<int>(iterations.size()) - 1))];
+  };
   std::vector<Eigen::Vector2d>& sparse = sparse_buffer_;
   for (int l = levels() - 1; l >= 0; --l)
   {
@@ -51,11 +58,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
       thinPoints(points_base, grids_[static_cast<size_t>(l)]->limits().resolution() * 0.5, sparse);
       pts = &sparse;
     }
-    int n = 3;
-    if (!iterations.empty())
-    {
-      n = iterations[static_cast<size_t>(std::min<int>(l, static_cast<int>(iterations.size()) - 1))];
-    }
+    const int n = steps(l);
     const grid::OccupancyGrid& g = *grids_[static_cast<size_t>(l)];
     if (l == levels() - 1 && search.range_rad > 0.0 && search.step_rad > 0.0)
     {
@@ -96,8 +99,7 @@ MatchResult MultiResMap::match(const ScanMatcher& matcher, const std::vector<Eig
     const double seed_score = matcher.match(finest, points_base, seed, 0, prior, false).score;
     if (seed_score > r.score + seed_check_margin)
     {
-      const int n = iterations.empty() ? 3 : iterations.front();
-      const MatchResult again = matcher.match(finest, points_base, seed, n, prior, true);
+      const MatchResult again = matcher.match(finest, points_base, seed, steps(0), prior, true);
       total += again.iterations;
       if (!again.degenerate && again.score > r.score)
       {
