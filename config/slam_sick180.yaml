@@ -12,6 +12,7 @@ map_start_y: 0.5
 map_multi_res_levels: 3
 update_factor_free: 0.4
 update_factor_occupied: 0.9
+map_free_margin_m: 0.0            # m; 0.02 draws walls where they are on synthetic logs, not kept (docs/slam.md)
 map_update_distance_thresh: 0.4   # m
 map_update_angle_thresh: 0.9      # rad
 

@@ -9,16 +9,17 @@
 // JSON: scans, ms_per_scan_mean, ms_per_scan_median, ms_per_scan_p99, ms_per_scan_max (the front end: filter +
 // matching + map update, CPU time of the one thread, the back end's share taken out), ate_rmse_m (final trajectory,
 // after rigid 2-D alignment to the reference), ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m,
-// rpe_trans_mean_m, rpe_rot_mean_deg (pose pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes,
-// loop_searches, loop_searches_skipped, loop_closures, rejected_closures, optimisations, backend_cpu_ms_total,
-// cpu_ms_per_scan_total (getrusage: every thread, reading excluded), plus diagnostic counts; for --carmen also
-// skipped_lines (reason -> lines the reader skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the
-// totals on stderr. DIR gets trajectory.csv (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in
-// input order), trajectory_online.csv (the same columns, the pose as given out at each scan) and map.png (the submaps
-// composed at their final poses, finest resolution; white free, black occupied, grey unknown, north up). The reference
-// is a CARMEN log's corrected poses, or /ground_truth in a bag. --map-every N composes the map (as slam_node does for
-// /map) after every N-th scan, outside the front end's time, and adds map_compositions, map_placements (GraphSlamStats)
-// and map_compose_ms_mean / _max / _last (thread CPU per composition).
+// estimate_scale (the final trajectory's size against the reference's), rpe_trans_mean_m, rpe_rot_mean_deg (pose
+// pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes, loop_searches, loop_searches_skipped,
+// loop_closures, rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total (getrusage: every
+// thread, reading excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the reader
+// skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets trajectory.csv
+// (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order), trajectory_online.csv (the
+// same columns, the pose as given out at each scan) and map.png (the submaps composed at their final poses, finest
+// resolution; white free, black occupied, grey unknown, north up). The reference is a CARMEN log's corrected poses, or
+// /ground_truth in a bag. --map-every N composes the map (as slam_node does for /map) after every N-th scan, outside
+// the front end's time, and adds map_compositions, map_placements (GraphSlamStats) and map_compose_ms_mean / _max /
+// _last (thread CPU per composition).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -337,6 +338,7 @@ int main(int argc, char** argv)
               << ", \"ate_rmse_m\": " << jsonNumber(all_ref ? m.ate_rmse_m : nan)
               << ", \"ate_online_rmse_m\": " << jsonNumber(all_ref ? m_online.ate_rmse_m : nan)
               << ", \"ate_unaligned_m\": " << jsonNumber(all_ref ? m.ate_unaligned_rmse_m : nan)
+              << ", \"estimate_scale\": " << jsonNumber(all_ref ? m.estimate_scale : nan)
               << ", \"rpe_trans_mean_m\": " << jsonNumber(all_ref ? m.rpe_trans_mean_m : nan)
               << ", \"rpe_trans_std_m\": " << jsonNumber(all_ref ? m.rpe_trans_std_m : nan)
               << ", \"rpe_rot_mean_deg\": " << jsonNumber(all_ref ? m.rpe_rot_mean_deg : nan)

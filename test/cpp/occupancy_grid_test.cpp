@@ -96,6 +96,33 @@ TEST(OccupancyGrid, RayMarksCrossedCellsFreeAndEndCellOccupied)
   EXPECT_EQ(g.knownCells().max(), Eigen::Vector2i(19, 2));
 }
 
+TEST(OccupancyGrid, AFreeMarginLeavesTheCellsJustShortOfAHitUntouched)
+{
+  OccupancyGridParams p;
+  p.free_margin_m = 0.25;  // 2.5 cells of 0.1 m
+  OccupancyGrid g(MapLimits(0.1, Eigen::Vector2d(0, 0), 20, 5), p);
+  g.beginScan();
+  g.integrateRay(Eigen::Vector2d(0.5, 2.5), Eigen::Vector2d(10.5, 2.5), true);  // free walk up to x = 8.0
+  for (int x = 0; x < 8; ++x)
+  {
+    EXPECT_LT(g.logOdds(x, 2), 0.0f) << "cell " << x;
+  }
+  EXPECT_FALSE(g.isKnown(8, 2));
+  EXPECT_FALSE(g.isKnown(9, 2));
+  EXPECT_GT(g.logOdds(10, 2), 0.0f);
+  // A max-range ray (no hit) is free to its end; a hit closer than the margin marks only its end cell.
+  g.beginScan();
+  g.integrateRay(Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(10.5, 0.5), false);
+  EXPECT_LT(g.logOdds(9, 0), 0.0f);
+  g.beginScan();
+  g.integrateRay(Eigen::Vector2d(0.5, 4.5), Eigen::Vector2d(2.5, 4.5), true);
+  EXPECT_FALSE(g.isKnown(0, 4));
+  EXPECT_FALSE(g.isKnown(1, 4));
+  EXPECT_GT(g.logOdds(2, 4), 0.0f);
+  p.free_margin_m = -0.1;
+  EXPECT_THROW(OccupancyGrid(MapLimits(0.1, Eigen::Vector2d(0, 0), 4, 4), p), std::invalid_argument);
+}
+
 // Textbook all-octant Bresenham: the cells from (x0, y0) up to, excluding, (x1, y1).
 std::set<std::pair<int, int>> bresenhamCells(int x0, int y0, int x1, int y1)
 {

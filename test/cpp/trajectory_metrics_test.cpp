@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Trajectory metrics on synthetic trajectories: alignment recovers a known transform, RPE and the lost rule.
+// Trajectory metrics on synthetic trajectories: alignment and scale recover known ones, RPE and the lost rule.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -108,6 +109,24 @@ TEST(Metrics, LostWhenMoreThanTwoPercentOfStepsJump)
     }
   }
   EXPECT_FALSE(evaluateTrajectory(est, ref).lost);
+}
+
+TEST(Metrics, ScaleIsTheEstimatesSizeAgainstTheReferences)
+{
+  const auto ref = squareRoute(300);
+  EXPECT_NEAR(evaluateTrajectory(ref, ref).estimate_scale, 1.0, 1e-12);
+  // Drawn 0.3 % too large about an arbitrary point, then turned and moved: the rigid ATE sees the size, the scale
+  // names it.
+  const Pose2D T(5.0, -2.0, 0.7);
+  std::vector<Pose2D> est;
+  for (const auto& p : ref)
+  {
+    est.push_back(compose(T, Pose2D(1.0 + 1.003 * (p.x - 1.0), -2.0 + 1.003 * (p.y + 2.0), p.theta)));
+  }
+  const auto m = evaluateTrajectory(est, ref);
+  EXPECT_NEAR(m.estimate_scale, 1.003, 1e-9);
+  EXPECT_GT(m.ate_rmse_m, 0.002);
+  EXPECT_TRUE(std::isnan(evaluateTrajectory(squareRoute(1), squareRoute(1)).estimate_scale));
 }
 
 TEST(Metrics, SizeMismatchThrows)

@@ -2,14 +2,17 @@
 // Trajectory error metrics for 2-D SLAM / localisation against a reference track (e.g. CARMEN corrected poses).
 //
 // ATE: position RMSE after the rigid 2-D alignment (rotation + translation, no scale; Horn/Umeyama closed form) of
-// the estimate onto the reference, and without alignment. RPE (Kuemmerle et al., "On measuring the accuracy of SLAM
-// algorithms", Auton. Robots 2009): for every i, j is the first index after i with >= rpe_distance_m of reference
-// travel; the error of the estimated relative motion inverse(E_i) E_j against inverse(R_i) R_j gives a translational
-// (m) and an absolute rotational (deg) error; mean and std over all pairs. Lost: the fraction of consecutive pairs
-// (k, k+1) whose relative-motion error exceeds lost_trans_m or lost_rot_deg is above lost_fraction.
+// the estimate onto the reference, and without alignment. Scale: the estimate's size against the reference's, from
+// the least-squares similarity alignment (Umeyama): a map drawn too large or too small.
+// RPE (Kuemmerle et al., "On measuring the accuracy of SLAM algorithms", Auton. Robots 2009): for every i, j is the
+// first index after i with >= rpe_distance_m of reference travel; the error of the estimated relative motion
+// inverse(E_i) E_j against inverse(R_i) R_j gives a translational (m) and an absolute rotational (deg) error; mean and
+// std over all pairs. Lost: the fraction of consecutive pairs (k, k+1) whose relative-motion error exceeds
+// lost_trans_m or lost_rot_deg is above lost_fraction.
 #ifndef ALANDR_EVAL_TRAJECTORY_METRICS_H
 #define ALANDR_EVAL_TRAJECTORY_METRICS_H
 
+#include <limits>
 #include <vector>
 
 #include "alandr/common/pose2d.h"
@@ -32,6 +35,8 @@ struct TrajectoryErrors
   double ate_rmse_m = 0.0;            ///< after rigid 2-D alignment
   double ate_unaligned_rmse_m = 0.0;  ///< in the estimate's own frame (meaningful when frames coincide)
   Pose2D alignment;                   ///< T_ref_est applied to the estimate for the aligned ATE
+  /// The estimate's size against the reference's (1.002: 0.2 % too large); NaN with fewer than 2 poses or no spread
+  double estimate_scale = std::numeric_limits<double>::quiet_NaN();
   int rpe_pairs = 0;
   double rpe_trans_mean_m = 0.0, rpe_trans_std_m = 0.0;
   double rpe_rot_mean_deg = 0.0, rpe_rot_std_deg = 0.0;

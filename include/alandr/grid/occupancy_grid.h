@@ -3,9 +3,9 @@
 // rule (Kohlbrecher et al., SSRR 2011): a beam lowers every cell it crosses by logit(update_factor_free) and raises
 // its end cell by logit(update_factor_occupied); within one scan a cell is updated at most once and an end cell
 // overrides a free crossing. Log-odds are clamped to +-logodds_clamp so that a changed scene can be re-learned.
-// Steps of integrateRay(): (1) Bresenham walk from the sensor cell, (2) free update of each cell not yet touched in
-// this scan, (3) occupied update of the end cell (undoing its free update of the same scan). A probability cache
-// (lookup table on the log-odds) is kept for scan matching.
+// Steps of integrateRay(): (1) Bresenham walk from the sensor cell (for a hit, up to free_margin_m short of the end
+// point), (2) free update of each cell not yet touched in this scan, (3) occupied update of the end cell (undoing its
+// free update of the same scan). A probability cache (lookup table on the log-odds) is kept for scan matching.
 #ifndef ALANDR_GRID_OCCUPANCY_GRID_H
 #define ALANDR_GRID_OCCUPANCY_GRID_H
 
@@ -32,6 +32,11 @@ struct OccupancyGridParams
   /// saturated as 1 - exp(-S) so that thick or doubled walls keep a gradient: a likelihood-field-like surface whose
   /// basin of convergence is two to three cells at every level.
   bool smooth_match_field = false;
+  /// A hit's ray is marked free only up to this far short of its end point (the inverse sensor model's half
+  /// obstacle thickness, Probabilistic Robotics table 9.2; 0: up to the end cell, as hector). With range noise the
+  /// short readings of a wall then leave its face occupied instead of carving it away, which the long ones cannot
+  /// undo: without it the wall is drawn behind its true place and a forward-looking scanner's map too large.
+  double free_margin_m = 0.0;
 };
 
 /// One cell's update state, 8 bytes so that a ray walk (the memory-bound hot spot of the map update) touches as few

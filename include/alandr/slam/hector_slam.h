@@ -39,6 +39,7 @@ struct SlamParams
   int map_multi_res_levels = 3;             ///< pyramid levels, each half the resolution of the one below
   double update_factor_free = 0.4;          ///< hector's default
   double update_factor_occupied = 0.9;      ///< hector's default
+  double map_free_margin_m = 0.0;           ///< a hit's ray is marked free up to this short of its end point
   double map_update_distance_thresh = 0.4;  ///< m of travel between map updates
   double map_update_angle_thresh = 0.9;     ///< rad of rotation between map updates
   // Scan (hector names)

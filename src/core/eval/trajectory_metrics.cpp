@@ -29,6 +29,47 @@ void meanStd(const std::vector<double>& v, double& mean, double& stddev)
   }
   stddev = std::sqrt(stddev / static_cast<double>(v.size()));
 }
+
+/// The sums of the closed-form 2-D alignment over the positions, each centred on its mean.
+struct CentredSums
+{
+  Eigen::Vector2d mean_estimate{0.0, 0.0}, mean_reference{0.0, 0.0};
+  double dot = 0.0;        ///< sum e . r
+  double cross = 0.0;      ///< sum e x r
+  double estimate2 = 0.0;  ///< sum |e|^2
+};
+
+CentredSums centredSums(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference)
+{
+  CentredSums c;
+  const size_t n = estimate.size();
+  for (size_t i = 0; i < n; ++i)
+  {
+    c.mean_estimate += Eigen::Vector2d(estimate[i].x, estimate[i].y);
+    c.mean_reference += Eigen::Vector2d(reference[i].x, reference[i].y);
+  }
+  c.mean_estimate /= static_cast<double>(n);
+  c.mean_reference /= static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const Eigen::Vector2d e = Eigen::Vector2d(estimate[i].x, estimate[i].y) - c.mean_estimate;
+    const Eigen::Vector2d r = Eigen::Vector2d(reference[i].x, reference[i].y) - c.mean_reference;
+    c.dot += e.dot(r);
+    c.cross += e.x() * r.y() - e.y() * r.x();
+    c.estimate2 += e.squaredNorm();
+  }
+  return c;
+}
+
+/// The rigid alignment from the sums (2-D Horn: theta = atan2(sum cross, sum dot) of the centred point pairs).
+Pose2D rigidAlignment(const CentredSums& c, size_t n)
+{
+  const double theta = (n < 2 || (c.dot == 0.0 && c.cross == 0.0)) ? 0.0 : std::atan2(c.cross, c.dot);
+  const double cs = std::cos(theta), sn = std::sin(theta);
+  const Eigen::Vector2d& me = c.mean_estimate;
+  const Eigen::Vector2d t = c.mean_reference - Eigen::Vector2d(cs * me.x() - sn * me.y(), sn * me.x() + cs * me.y());
+  return Pose2D(t.x(), t.y(), theta);
+}
 }  // namespace
 
 Pose2D alignRigid2D(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference)
@@ -43,27 +84,7 @@ Pose2D alignRigid2D(const std::vector<Pose2D>& estimate, const std::vector<Pose2
   {
     return Pose2D();
   }
-  Eigen::Vector2d me(0, 0), mr(0, 0);
-  for (size_t i = 0; i < n; ++i)
-  {
-    me += Eigen::Vector2d(estimate[i].x, estimate[i].y);
-    mr += Eigen::Vector2d(reference[i].x, reference[i].y);
-  }
-  me /= static_cast<double>(n);
-  mr /= static_cast<double>(n);
-  // 2-D Horn: theta = atan2(sum cross, sum dot) of the centred point pairs.
-  double sdot = 0.0, scross = 0.0;
-  for (size_t i = 0; i < n; ++i)
-  {
-    const Eigen::Vector2d e = Eigen::Vector2d(estimate[i].x, estimate[i].y) - me;
-    const Eigen::Vector2d r = Eigen::Vector2d(reference[i].x, reference[i].y) - mr;
-    sdot += e.dot(r);
-    scross += e.x() * r.y() - e.y() * r.x();
-  }
-  const double theta = (n < 2 || (sdot == 0.0 && scross == 0.0)) ? 0.0 : std::atan2(scross, sdot);
-  const double c = std::cos(theta), s = std::sin(theta);
-  const Eigen::Vector2d t = mr - Eigen::Vector2d(c * me.x() - s * me.y(), s * me.x() + c * me.y());
-  return Pose2D(t.x(), t.y(), theta);
+  return rigidAlignment(centredSums(estimate, reference), n);
 }
 
 TrajectoryErrors evaluateTrajectory(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference,
@@ -81,7 +102,12 @@ TrajectoryErrors evaluateTrajectory(const std::vector<Pose2D>& estimate, const s
   {
     return out;
   }
-  out.alignment = alignRigid2D(estimate, reference);
+  const CentredSums sums = centredSums(estimate, reference);
+  out.alignment = rigidAlignment(sums, n);
+  // Umeyama's similarity scale s = |(sum dot, sum cross)| / sum |e|^2 maps the estimate onto the reference; its
+  // inverse is the estimate's size against the reference's.
+  const double overlap = std::hypot(sums.dot, sums.cross);
+  out.estimate_scale = n >= 2 && overlap > 0.0 ? sums.estimate2 / overlap : std::nan("");
   double sq = 0.0, sq_raw = 0.0;
   for (size_t i = 0; i < n; ++i)
   {

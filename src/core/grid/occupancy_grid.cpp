@@ -125,6 +125,11 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridParams&
   {
     throw std::invalid_argument("OccupancyGrid: logodds_clamp must be > 0");
   }
+  if (!(params.free_margin_m >= 0.0) || !std::isfinite(params.free_margin_m))
+  {
+    throw std::invalid_argument("OccupancyGrid: free_margin_m " + std::to_string(params.free_margin_m) +
+                                " must be finite and >= 0");
+  }
   l_free_ = logit(params.update_factor_free);
   l_occ_ = logit(params.update_factor_occupied);
   const size_t n = static_cast<size_t>(limits.sizeX()) * static_cast<size_t>(limits.sizeY());
@@ -265,13 +270,24 @@ void OccupancyGrid::integrateRay(const Eigen::Vector2d& from_map, const Eigen::V
   const int x1 = static_cast<int>(std::floor(to_map.x()));
   const int y1 = static_cast<int>(std::floor(to_map.y()));
   const int sx = limits_.sizeX(), sy = limits_.sizeY();
+  // The free walk's end: the end cell, or for a hit the cell free_margin_m short of the end point (the sensor cell
+  // when the ray is shorter; the walk excludes its end cell either way).
+  int fx = x1, fy = y1;
+  if (hit && params_.free_margin_m > 0.0)
+  {
+    const Eigen::Vector2d ray = to_map - from_map;
+    const double length = ray.norm(), margin = params_.free_margin_m / limits_.resolution();
+    const Eigen::Vector2d free_end = length > margin ? Eigen::Vector2d(to_map - ray * (margin / length)) : from_map;
+    fx = static_cast<int>(std::floor(free_end.x()));
+    fy = static_cast<int>(std::floor(free_end.y()));
+  }
   if (params_.smooth_match_field)
   {
-    walkFree<true>(x0, y0, x1, y1);
+    walkFree<true>(x0, y0, fx, fy);
   }
   else
   {
-    walkFree<false>(x0, y0, x1, y1);
+    walkFree<false>(x0, y0, fx, fy);
   }
   if (x1 >= 0 && y1 >= 0 && x1 < sx && y1 < sy)
   {

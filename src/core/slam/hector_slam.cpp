@@ -31,6 +31,8 @@ void SlamParams::validate() const
           "must be in (0, 0.5)");
   require(update_factor_occupied > 0.5 && update_factor_occupied < 1.0, "update_factor_occupied",
           update_factor_occupied, "must be in (0.5, 1)");
+  require(map_free_margin_m >= 0.0 && std::isfinite(map_free_margin_m), "map_free_margin_m", map_free_margin_m,
+          "must be finite and >= 0");
   require(map_update_distance_thresh >= 0.0, "map_update_distance_thresh", map_update_distance_thresh, "must be >= 0");
   require(map_update_angle_thresh >= 0.0, "map_update_angle_thresh", map_update_angle_thresh, "must be >= 0");
   require(laser_min_dist >= 0.0, "laser_min_dist", laser_min_dist, "must be >= 0");
@@ -139,6 +141,7 @@ void HectorSlam::startSubmap(const Pose2D& centre, int size)
   gp.update_factor_free = params_.update_factor_free;
   gp.update_factor_occupied = params_.update_factor_occupied;
   gp.logodds_clamp = params_.logodds_clamp;
+  gp.free_margin_m = params_.map_free_margin_m;
   auto s = std::make_shared<Submap>();
   s->id = next_submap_id_++;
   s->origin = Pose2D(centre.x, centre.y, 0.0);

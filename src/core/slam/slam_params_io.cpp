@@ -151,6 +151,7 @@ const std::map<std::string, Accessor>& accessors()
     integer("map_multi_res_levels", &SlamParams::map_multi_res_levels);
     dbl("update_factor_free", &SlamParams::update_factor_free);
     dbl("update_factor_occupied", &SlamParams::update_factor_occupied);
+    dbl("map_free_margin_m", &SlamParams::map_free_margin_m);
     dbl("map_update_distance_thresh", &SlamParams::map_update_distance_thresh);
     dbl("map_update_angle_thresh", &SlamParams::map_update_angle_thresh);
     dbl("laser_min_dist", &SlamParams::laser_min_dist);
