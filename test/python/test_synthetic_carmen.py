@@ -41,7 +41,8 @@ def _distance_to_segment(p, a, b):
 
 def test_every_beam_ends_on_the_first_wall_along_it():
     lines = synthetic_carmen.log_lines(seed=3, laps=1, **QUIET)
-    walls = synthetic_carmen.room(np.random.default_rng(3))
+    starts, edges = synthetic_carmen.room(np.random.default_rng(3))
+    walls = [(a, a + e) for a, e in zip(starts, edges)]
     scans = carmen_to_bag.read_carmen(lines).scans
     first, step = beam_angles(synthetic_carmen.BEAMS)
     checked = 0

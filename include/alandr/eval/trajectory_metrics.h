@@ -45,10 +45,6 @@ struct TrajectoryErrors
   bool lost = false;
 };
 
-/// Least-squares rigid transform T (rotation + translation) minimising sum |ref_i - T(est_i)|^2 over positions.
-/// Precondition: equal sizes; fewer than 2 poses give the pure translation (or identity when empty).
-Pose2D alignRigid2D(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference);
-
 /// Computes every metric above. Throws std::invalid_argument when the sizes differ.
 TrajectoryErrors evaluateTrajectory(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference,
                                     const MetricsParams& params = MetricsParams());

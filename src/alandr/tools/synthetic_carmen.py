@@ -21,6 +21,7 @@ import sys
 
 import numpy as np
 
+from alandr.sim.lidar import cast_rays
 from alandr.tools.carmen_to_bag import beam_angles, compose, inverse
 
 BEAMS = 180
@@ -29,7 +30,8 @@ MAX_RANGE = 50.0
 
 
 def room(rng, boxes=30):
-    """Wall segments ((x0, y0), (x1, y1)) of the room, the central block and the boxes, as an (n, 2, 2) array."""
+    """The walls of the room, the central block and the boxes as (start points (M, 2), edge vectors (M, 2)), the form
+    alandr.sim.lidar.cast_rays takes."""
     segments = []
 
     def box(x0, y0, x1, y1):
@@ -47,7 +49,8 @@ def room(rng, boxes=30):
             continue  # keep the corridor the robot drives clear
         box(cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
         placed += 1
-    return np.array(segments)
+    segments = np.array(segments)
+    return segments[:, 0], segments[:, 1] - segments[:, 0]
 
 
 def ring_path(step, laps):
@@ -68,22 +71,14 @@ def ring_path(step, laps):
     return poses
 
 
-def ranges(segments, pose, rng=None, noise=0.0):
+def ranges(walls, pose, rng=None, noise=0.0):
     """The BEAMS ranges from 'pose' (the readers' beam angles: -90 deg to +89 deg), NO_RETURN where no wall lies
     within MAX_RANGE."""
     x, y, theta = pose
     first, step = beam_angles(BEAMS)
     angles = theta + first + step * np.arange(BEAMS)
-    d = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (beams, 2)
-    a, e = segments[:, 0], segments[:, 1] - segments[:, 0]  # (walls, 2)
-    ap = a - np.array([x, y])
-    # p + t d = a + u e, solved for every beam and wall at once (Cramer's rule).
-    den = np.outer(d[:, 0], e[:, 1]) - np.outer(d[:, 1], e[:, 0])
-    with np.errstate(divide='ignore', invalid='ignore'):
-        t = (ap[:, 0] * e[:, 1] - ap[:, 1] * e[:, 0])[None, :] / den
-        u = (ap[None, :, 0] * d[:, 1, None] - ap[None, :, 1] * d[:, 0, None]) / den
-    hit = (np.abs(den) > 1e-12) & (t > 0.0) & (u >= 0.0) & (u <= 1.0)
-    r = np.where(hit, t, np.inf).min(axis=1)
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    r = cast_rays(np.array([x, y]), directions, *walls, np.zeros((0, 2)), np.zeros(0))
     if rng is not None and noise > 0.0:
         r = r + rng.normal(0.0, noise, r.shape)
     return np.where(r < MAX_RANGE, r, NO_RETURN)
@@ -92,12 +87,12 @@ def ranges(segments, pose, rng=None, noise=0.0):
 def log_lines(seed=1, step=0.5, laps=2, range_noise=0.01, odom_noise_trans=0.02, odom_noise_rot=0.01):
     """The log's lines (without newlines)."""
     rng = np.random.default_rng(seed)
-    segments = room(rng)
+    walls = room(rng)
     poses = ring_path(step, laps)
     lines = ['PARAM robot_frontlaser_offset 0.0 nohost 0', 'ODOM %.6f %.6f %.6f 0 0 0 0.000 host 0.000' % poses[0]]
     t = 0.0
     for k, pose in enumerate(poses):
-        r = ranges(segments, pose, rng, range_noise)
+        r = ranges(walls, pose, rng, range_noise)
         stamp = '%.3f host %.3f' % (t, t)
         lines.append('FLASER %d %s %.6f %.6f %.6f %.6f %.6f %.6f %s'
                      % (BEAMS, ' '.join('%.3f' % v for v in r), *pose, *pose, stamp))

@@ -61,7 +61,8 @@ CentredSums centredSums(const std::vector<Pose2D>& estimate, const std::vector<P
   return c;
 }
 
-/// The rigid alignment from the sums (2-D Horn: theta = atan2(sum cross, sum dot) of the centred point pairs).
+/// The least-squares rigid transform T (rotation + translation) minimising sum |ref_i - T(est_i)|^2 over the n >= 1
+/// positions the sums are of (2-D Horn: theta = atan2(sum cross, sum dot)); one pose gives the pure translation.
 Pose2D rigidAlignment(const CentredSums& c, size_t n)
 {
   const double theta = (n < 2 || (c.dot == 0.0 && c.cross == 0.0)) ? 0.0 : std::atan2(c.cross, c.dot);
@@ -71,21 +72,6 @@ Pose2D rigidAlignment(const CentredSums& c, size_t n)
   return Pose2D(t.x(), t.y(), theta);
 }
 }  // namespace
-
-Pose2D alignRigid2D(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference)
-{
-  if (estimate.size() != reference.size())
-  {
-    throw std::invalid_argument("alignRigid2D: estimate has " + std::to_string(estimate.size()) + " poses, reference " +
-                                std::to_string(reference.size()));
-  }
-  const size_t n = estimate.size();
-  if (n == 0)
-  {
-    return Pose2D();
-  }
-  return rigidAlignment(centredSums(estimate, reference), n);
-}
 
 TrajectoryErrors evaluateTrajectory(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& reference,
                                     const MetricsParams& params)
