@@ -26,6 +26,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -116,8 +117,7 @@ private:
     int node = -1;                                ///< its node in the graph
     std::unique_ptr<CorrelativeMatcher> matcher;  ///< once finished (never replaced: the search keeps a pointer)
     std::vector<int> scan_nodes;                  ///< the scan nodes inserted into it
-    bool missed = false;                          ///< its last search closed no loop ...
-    Pose2D missed_at;                             ///< ... made from this node pose (loop_retry_distance_m)
+    std::optional<Pose2D> missed_at;  ///< the node pose of its last search when that closed no loop (loop_retry_*)
   };
   struct ScanPose
   {

@@ -318,8 +318,8 @@ void GraphSlam::searchLoops(const Job& job)
         continue;
       }
       // Searched in vain from nearly here (loop_retry_distance_m): the scan sees what it saw then.
-      const Pose2D moved = between(e.missed_at, at);
-      if (e.missed && translationNorm(moved) < params_.loop_retry_distance_m &&
+      const Pose2D moved = e.missed_at ? between(*e.missed_at, at) : Pose2D();
+      if (e.missed_at && translationNorm(moved) < params_.loop_retry_distance_m &&
           std::abs(moved.theta) < params_.loop_retry_angle_rad)
       {
         ++stats_.loop_searches_skipped;
@@ -366,8 +366,7 @@ void GraphSlam::searchLoops(const Job& job)
   for (const Candidate& c : candidates)
   {
     SubmapEntry& e = submaps_[static_cast<size_t>(c.id)];
-    e.missed = !c.closed;
-    e.missed_at = at;
+    e.missed_at = c.closed ? std::nullopt : std::optional<Pose2D>(at);
   }
   for (const PoseGraphEdge& edge : closures)
   {
