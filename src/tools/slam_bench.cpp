@@ -3,6 +3,7 @@
 // real-time playback), seeded by the odometry exactly as slam_node is, and prints one JSON object on its last line.
 //
 //   slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR] [--map-every N]
+//              [--reference-point base|laser]
 //
 // It runs GraphSlam (include/alandr/slam/graph_slam.h): with submap_scans 0 (the default) that is the Hector-style
 // front end alone; with submaps the back end closes loops in the same thread and is waited for at the end.
@@ -19,7 +20,9 @@
 // resolution; white free, black occupied, grey unknown, north up). The reference is a CARMEN log's corrected poses, or
 // /ground_truth in a bag. --map-every N composes the map (as slam_node does for /map) after every N-th scan, outside
 // the front end's time, and adds map_compositions, map_placements (GraphSlamStats) and map_compose_ms_mean / _max /
-// _last (thread CPU per composition).
+// _last (thread CPU per composition). --reference-point laser compares the laser's poses (base pose and the scan's
+// laser offset) with the reference instead of base_link's, for logs whose reference is the laser's pose; the JSON's
+// reference_point says which was compared, and trajectory.csv stays base_link's.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -59,6 +62,7 @@ int usage(const char* msg)
 {
   std::cerr << "slam_bench: " << msg
             << "\nusage: slam_bench (--carmen FILE | --bag FILE) [--param-file YAML] [--out DIR] [--map-every N]"
+               " [--reference-point base|laser]"
             << std::endl;
   return 2;
 }
@@ -157,7 +161,7 @@ std::string jsonNumber(double v)
 
 int main(int argc, char** argv)
 {
-  std::string carmen, bag, param_file, out_dir, map_every_arg;
+  std::string carmen, bag, param_file, out_dir, map_every_arg, reference_point = "base";
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -181,6 +185,8 @@ int main(int argc, char** argv)
       ok = next(out_dir);
     else if (a == "--map-every")
       ok = next(map_every_arg);
+    else if (a == "--reference-point")
+      ok = next(reference_point);
     else if (a == "-h" || a == "--help")
       return usage("help");
     else
@@ -193,6 +199,10 @@ int main(int argc, char** argv)
   if (carmen.empty() == bag.empty())
   {
     return usage("give exactly one of --carmen FILE or --bag FILE");
+  }
+  if (reference_point != "base" && reference_point != "laser")
+  {
+    return usage(("--reference-point takes base or laser, not '" + reference_point + "'").c_str());
   }
   int map_every = 0;
   if (!map_every_arg.empty())
@@ -304,8 +314,18 @@ int main(int argc, char** argv)
     alandr::eval::TrajectoryErrors m, m_online;
     if (all_ref)
     {
-      m = alandr::eval::evaluateTrajectory(est, ref);
-      m_online = alandr::eval::evaluateTrajectory(online, ref);
+      // The poses of the point the reference gives: base_link's, or the laser's at its offset on the base.
+      auto evaluated = [&](const std::vector<Pose2D>& poses)
+      {
+        std::vector<Pose2D> at = poses;
+        for (size_t k = 0; reference_point == "laser" && k < at.size(); ++k)
+        {
+          at[k] = alandr::compose(poses[k], scans[k].laser_in_base);
+        }
+        return alandr::eval::evaluateTrajectory(at, ref);
+      };
+      m = evaluated(est);
+      m_online = evaluated(online);
     }
     const slam::GraphSlamStats g = s.stats();
     if (!out_dir.empty())
@@ -343,7 +363,8 @@ int main(int argc, char** argv)
               << ", \"rpe_trans_std_m\": " << jsonNumber(all_ref ? m.rpe_trans_std_m : nan)
               << ", \"rpe_rot_mean_deg\": " << jsonNumber(all_ref ? m.rpe_rot_mean_deg : nan)
               << ", \"rpe_rot_std_deg\": " << jsonNumber(all_ref ? m.rpe_rot_std_deg : nan)
-              << ", \"lost\": " << (all_ref ? (m.lost ? "true" : "false") : "null")
+              << ", \"lost\": " << (all_ref ? (m.lost ? "true" : "false") : "null") << ", \"reference_point\": \""
+              << reference_point << "\""
               << ", \"off_pairs\": " << m.off_pairs << ", \"rejected_matches\": " << rejected
               << ", \"too_few_points\": " << skipped << ", \"resets\": " << resets << ", \"map_updates\": " << updates
               << ", \"map_grown\": " << grown << ", \"submaps\": " << g.submaps << ", \"graph_nodes\": " << g.nodes

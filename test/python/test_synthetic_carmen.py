@@ -80,8 +80,8 @@ def test_main_writes_a_gzipped_log_and_refuses_a_bad_option(tmp_path, capsys):
 
 
 def test_slam_bench_maps_it_within_a_few_centimetres_of_the_truth(tmp_path, package_binary):
-    """The default log (two laps, 1 cm range noise, 2 % odometry noise) through the one map: measured ATE 0.058 m,
-    the trajectory 0.15 % too large."""
+    """The default log (two laps, 1 cm range noise, 2 % odometry noise) through the one map: measured ATE 0.026 m,
+    the trajectory 0.07 % too small."""
     out = str(tmp_path / 'syn.log.gz')
     assert synthetic_carmen.main([out]) == 0
     run = subprocess.run([package_binary('slam_bench'), '--carmen', out], capture_output=True, text=True, timeout=120)
@@ -89,3 +89,42 @@ def test_slam_bench_maps_it_within_a_few_centimetres_of_the_truth(tmp_path, pack
     bench = json.loads(run.stdout.strip().splitlines()[-1])
     assert bench['ate_rmse_m'] < 0.10 and not bench['lost']
     assert abs(bench['estimate_scale'] - 1.0) < 0.005
+
+
+def test_a_laser_offset_moves_the_beams_and_reference_laser_writes_the_lasers_poses():
+    centre = carmen_to_bag.read_carmen(synthetic_carmen.log_lines(seed=5, laps=1, **QUIET)).scans
+    ahead = synthetic_carmen.log_lines(seed=5, laps=1, laser_offset=0.2, reference='laser', **QUIET)
+    assert ahead[0].split()[:3] == ['PARAM', 'robot_frontlaser_offset', '0.2']
+    ahead = carmen_to_bag.read_carmen(ahead).scans
+    forward = synthetic_carmen.BEAMS // 2  # the beam along the heading (-90 deg + 90 x 1 deg)
+    shorter = [c['ranges'][forward] - a['ranges'][forward] for c, a in zip(centre, ahead)]
+    # Most forward beams end on a wall across the heading: 0.2 m further ahead, they are 0.2 m shorter.
+    assert np.median(shorter) == pytest.approx(0.2, abs=1e-3)
+    for c, a in zip(centre, ahead):
+        assert a['reference'] == pytest.approx(compose(c['reference'], (0.2, 0.0, 0.0)), abs=2e-6)
+
+
+def _bench(package_binary, log, *args):
+    run = subprocess.run([package_binary('slam_bench'), '--carmen', log, *args], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def test_slam_bench_estimates_the_centre_and_compares_the_point_the_reference_gives(tmp_path, package_binary):
+    """A laser 0.2 m ahead of the centre: with the centre's poses as reference the estimate is the centre's (measured
+    ATE 0.025 m; with the offset ignored or its sign turned it would be 0.2 or 0.4 m off); with the laser's poses as
+    reference --reference-point laser compares those (0.009 m against 0.110 m)."""
+    logs = {}
+    for reference in ('base', 'laser'):
+        logs[reference] = str(tmp_path / ('%s.log.gz' % reference))
+        assert synthetic_carmen.main([logs[reference], '--laser-offset', '0.2', '--reference', reference]) == 0
+    centre = _bench(package_binary, logs['base'])
+    assert centre['reference_point'] == 'base' and centre['ate_rmse_m'] < 0.10
+    at_base = _bench(package_binary, logs['laser'])
+    at_laser = _bench(package_binary, logs['laser'], '--reference-point', 'laser')
+    assert at_laser['reference_point'] == 'laser'
+    assert at_base['ate_rmse_m'] > 0.08 and at_laser['ate_rmse_m'] < 0.5 * at_base['ate_rmse_m']
+    run = subprocess.run([package_binary('slam_bench'), '--carmen', logs['base'], '--reference-point', 'top'],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and "--reference-point takes base or laser, not 'top'" in run.stderr

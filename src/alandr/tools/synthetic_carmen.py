@@ -2,7 +2,8 @@
 """Write a CARMEN log of a simulated 180-degree lidar in a room with boxes, whose reference poses are the truth.
 
     rosrun alandr synthetic_carmen OUT.log[.gz] [--seed N] [--step M] [--laps L] [--range-noise S]
-                                   [--odom-noise-trans F] [--odom-noise-rot R]
+                                   [--odom-noise-trans F] [--odom-noise-rot R] [--laser-offset X]
+                                   [--reference base|laser]
 
 The room is 40 m x 30 m with 30 random boxes outside a ring corridor and a 14 m x 4 m block in its middle; the robot
 drives --laps laps of the ring (27 m x 17 m, from the origin heading along x), a scan every --step m, 180 beams at 1
@@ -10,7 +11,10 @@ deg from -90 deg (as the Radish logs, ../shared/datasets/README.md), ranges with
 no return (81.9) beyond 50 m. The lines are written as in the corrected Radish files: after each FLASER (reference =
 true pose) an ODOM line reset to that pose, then one ODOM line with the raw odometry at the next scan: the true step
 with its translation scaled by 1 + N(0, --odom-noise-trans) and N(0, --odom-noise-rot) rad added to its turn. So
-slam_bench's ATE on it is against the truth, not against another SLAM's estimate:
+slam_bench's ATE on it is against the truth, not against another SLAM's estimate. The laser sits --laser-offset m
+ahead of the robot's centre (PARAM robot_frontlaser_offset; Freiburg 079 has -0.04), and the poses written
+(reference and odometry) are the centre's (--reference base, as the datasets' README says of the Radish files) or
+the laser's (--reference laser):
 
     rosrun alandr synthetic_carmen output/syn.log.gz --seed 1 && rosrun alandr slam_bench --carmen output/syn.log.gz
 """
@@ -84,15 +88,19 @@ def ranges(walls, pose, rng=None, noise=0.0):
     return np.where(r < MAX_RANGE, r, NO_RETURN)
 
 
-def log_lines(seed=1, step=0.5, laps=2, range_noise=0.01, odom_noise_trans=0.02, odom_noise_rot=0.01):
+def log_lines(seed=1, step=0.5, laps=2, range_noise=0.01, odom_noise_trans=0.02, odom_noise_rot=0.01,
+              laser_offset=0.0, reference='base'):
     """The log's lines (without newlines)."""
     rng = np.random.default_rng(seed)
     walls = room(rng)
-    poses = ring_path(step, laps)
-    lines = ['PARAM robot_frontlaser_offset 0.0 nohost 0', 'ODOM %.6f %.6f %.6f 0 0 0 0.000 host 0.000' % poses[0]]
+    centres = ring_path(step, laps)
+    lasers = [compose(c, (laser_offset, 0.0, 0.0)) for c in centres]
+    poses = centres if reference == 'base' else lasers
+    lines = ['PARAM robot_frontlaser_offset %g nohost 0' % laser_offset,
+             'ODOM %.6f %.6f %.6f 0 0 0 0.000 host 0.000' % poses[0]]
     t = 0.0
     for k, pose in enumerate(poses):
-        r = ranges(walls, pose, rng, range_noise)
+        r = ranges(walls, lasers[k], rng, range_noise)
         stamp = '%.3f host %.3f' % (t, t)
         lines.append('FLASER %d %s %.6f %.6f %.6f %.6f %.6f %.6f %s'
                      % (BEAMS, ' '.join('%.3f' % v for v in r), *pose, *pose, stamp))
@@ -116,6 +124,9 @@ def main(argv=None):
     ap.add_argument('--range-noise', type=float, default=0.01, help='m, standard deviation (default 0.01)')
     ap.add_argument('--odom-noise-trans', type=float, default=0.02, help='of each step (default 0.02)')
     ap.add_argument('--odom-noise-rot', type=float, default=0.01, help='rad per step (default 0.01)')
+    ap.add_argument('--laser-offset', type=float, default=0.0, help='m the laser sits ahead of the centre (default 0)')
+    ap.add_argument('--reference', choices=('base', 'laser'), default='base',
+                    help="whose poses the log gives: the robot centre's (default) or the laser's")
     args = ap.parse_args(argv)
     for name, value, positive in (('--step', args.step, True), ('--laps', args.laps, True),
                                   ('--range-noise', args.range_noise, False),
@@ -125,7 +136,11 @@ def main(argv=None):
             print('synthetic_carmen: %s must be %s, got %s' % (name, 'positive' if positive else 'at least 0', value),
                   file=sys.stderr)
             return 2
-    lines = log_lines(args.seed, args.step, args.laps, args.range_noise, args.odom_noise_trans, args.odom_noise_rot)
+    if not math.isfinite(args.laser_offset):
+        print('synthetic_carmen: --laser-offset must be finite, got %s' % args.laser_offset, file=sys.stderr)
+        return 2
+    lines = log_lines(args.seed, args.step, args.laps, args.range_noise, args.odom_noise_trans, args.odom_noise_rot,
+                      args.laser_offset, args.reference)
     opener = gzip.open if args.output.endswith('.gz') else open
     with opener(args.output, 'wt') as f:
         f.write('\n'.join(lines) + '\n')
