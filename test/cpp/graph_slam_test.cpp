@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <vector>
 
 #include "alandr/slam/graph_slam.h"
@@ -161,6 +162,35 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
   EXPECT_LE(rmse(with.final_poses, d.truth), rmse(without.final_poses, d.truth));
   // The pose given out after the closure is corrected too, not only the final trajectory.
   EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
+}
+
+TEST(GraphSlam, AFinishedSubmapKeepsOnlyItsFinestLevelOnceItsMatcherIsBuilt)
+{
+  const Drive d = lap(4.0);
+  const SlamParams p = ringParams();
+  GraphSlam slam(p, false);
+  std::vector<std::shared_ptr<const alandr::slam::Submap>> finished;
+  std::vector<const alandr::grid::OccupancyGrid*> finest;
+  for (size_t i = 0; i < d.truth.size(); ++i)
+  {
+    const alandr::slam::SlamUpdateResult r = slam.update(ringScan(d, i, 0.1 * static_cast<double>(i))).front_end;
+    for (const auto& s : slam.frontEnd().activeSubmaps())
+    {
+      EXPECT_EQ(s->map->levels(), p.map_multi_res_levels) << "the front end matches the active ones coarse to fine";
+    }
+    if (r.finished_submap)
+    {
+      finished.push_back(r.finished_submap);
+      finest.push_back(&r.finished_submap->map->finest());
+    }
+  }
+  slam.finish();
+  ASSERT_GE(finished.size(), 3u);
+  for (size_t k = 0; k < finished.size(); ++k)
+  {
+    EXPECT_EQ(finished[k]->map->levels(), 1) << "submap " << finished[k]->id;
+    EXPECT_EQ(&finished[k]->map->finest(), finest[k]) << "the finest level itself is kept, not copied";
+  }
 }
 
 TEST(GraphSlam, TheSearchWindowGrowsWithTheTravelSinceTheLastClosure)

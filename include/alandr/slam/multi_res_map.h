@@ -76,6 +76,13 @@ public:
                            const Pose2D& laser_in_map, bool allow_grow, double margin_m);
 
   void clear();
+  /// Drops every level but the finest, for a map that is no longer matched coarse to fine or updated (a finished
+  /// submap: the loop-closure search and the composed map read its finest level only). The map stays valid: a
+  /// one-level map, matched and updated on that level.
+  void keepFinestOnly()
+  {
+    grids_.resize(1);
+  }
 
 private:
   std::vector<std::unique_ptr<grid::OccupancyGrid>> grids_;
