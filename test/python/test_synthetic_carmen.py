@@ -79,14 +79,19 @@ def test_main_writes_a_gzipped_log_and_refuses_a_bad_option(tmp_path, capsys):
     assert '--range-noise must be at least 0, got -0.1' in capsys.readouterr().err
 
 
+def _bench(package_binary, log, *args):
+    run = subprocess.run([package_binary('slam_bench'), '--carmen', log, *args], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
 def test_slam_bench_maps_it_within_a_few_centimetres_of_the_truth(tmp_path, package_binary):
     """The default log (two laps, 1 cm range noise, 2 % odometry noise) through the one map: measured ATE 0.026 m,
     the trajectory 0.07 % too small."""
     out = str(tmp_path / 'syn.log.gz')
     assert synthetic_carmen.main([out]) == 0
-    run = subprocess.run([package_binary('slam_bench'), '--carmen', out], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stderr
-    bench = json.loads(run.stdout.strip().splitlines()[-1])
+    bench = _bench(package_binary, out)
     assert bench['ate_rmse_m'] < 0.10 and not bench['lost']
     assert abs(bench['estimate_scale'] - 1.0) < 0.005
 
@@ -102,13 +107,6 @@ def test_a_laser_offset_moves_the_beams_and_reference_laser_writes_the_lasers_po
     assert np.median(shorter) == pytest.approx(0.2, abs=1e-3)
     for c, a in zip(centre, ahead):
         assert a['reference'] == pytest.approx(compose(c['reference'], (0.2, 0.0, 0.0)), abs=2e-6)
-
-
-def _bench(package_binary, log, *args):
-    run = subprocess.run([package_binary('slam_bench'), '--carmen', log, *args], capture_output=True, text=True,
-                         timeout=120)
-    assert run.returncode == 0, run.stderr
-    return json.loads(run.stdout.strip().splitlines()[-1])
 
 
 def test_slam_bench_estimates_the_centre_and_compares_the_point_the_reference_gives(tmp_path, package_binary):
