@@ -315,12 +315,14 @@ int main(int argc, char** argv)
     if (all_ref)
     {
       // The poses of the point the reference gives: base_link's, or the laser's at its offset on the base.
-      auto evaluated = [&](const std::vector<Pose2D>& poses)
+      auto evaluated = [&](std::vector<Pose2D> at)
       {
-        std::vector<Pose2D> at = poses;
-        for (size_t k = 0; reference_point == "laser" && k < at.size(); ++k)
+        if (reference_point == "laser")
         {
-          at[k] = alandr::compose(poses[k], scans[k].laser_in_base);
+          for (size_t k = 0; k < at.size(); ++k)
+          {
+            at[k] = alandr::compose(at[k], scans[k].laser_in_base);
+          }
         }
         return alandr::eval::evaluateTrajectory(at, ref);
       };

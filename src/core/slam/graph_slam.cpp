@@ -320,12 +320,15 @@ void GraphSlam::searchLoops(const Job& job)
         continue;
       }
       // Searched in vain from nearly here (loop_retry_distance_m): the scan sees what it saw then.
-      const Pose2D moved = e.missed_at ? between(*e.missed_at, at) : Pose2D();
-      if (e.missed_at && translationNorm(moved) < params_.loop_retry_distance_m &&
-          std::abs(moved.theta) < params_.loop_retry_angle_rad)
+      if (e.missed_at)
       {
-        ++stats_.loop_searches_skipped;
-        continue;
+        const Pose2D moved = between(*e.missed_at, at);
+        if (translationNorm(moved) < params_.loop_retry_distance_m &&
+            std::abs(moved.theta) < params_.loop_retry_angle_rad)
+        {
+          ++stats_.loop_searches_skipped;
+          continue;
+        }
       }
       candidates.push_back(
           {e.node, id, e.submap, e.matcher.get(), compose(e.submap->origin, between(graph_.pose(e.node), at))});
