@@ -42,6 +42,7 @@ match_min_points: 10
 map_grow: true
 map_edge_margin: 1.0              # m
 time_jump_reset_s: 3.0            # s
+map_update_thread: false          # integrate scans into the map in a thread of their own (the same poses)
 
 # Submaps
 submap_scans: 0                   # map updates between submap starts; 0 = one growing map (hector); see slam_graph.yaml

@@ -4,6 +4,7 @@
      roslaunch alandr replay_slam.launch bag:=FILE [out_dir:=DIR] [rate:=3] [ground_truth:=false]
                                          [start_x:=X start_y:=Y start_yaw:=YAW] [odom_frame:=odom base_frame:=base_link]
                                          [min_scan_fraction:=0.5] [status_file:=FILE] [slam_params:=FILE] [submap_scans:=N]
+                                         [map_update_thread:=true|false]
      bag_replay first checks the bag (messages on /scan; tf odom_frame -> base_frame and base_frame -> the scans' frame in
      /tf or /tf_static) and refuses it with a message naming what is missing; a replay in which SLAM integrated fewer
      than min_scan_fraction of the bag's scans fails. roslaunch exits 0 either way: the status is bag_replay's (0 ok, 1
@@ -30,6 +31,7 @@
   <arg name="status_file" default=""/>
   <arg name="slam_params" default="$(find alandr)/config/slam.yaml"/>
   <arg name="submap_scans" default=""/>
+  <arg name="map_update_thread" default=""/>
   <!-- nodes run in ROS_HOME: a relative bag or out_dir is taken relative to the shell's working directory -->
   <arg name="bag_path" value="$(eval bag if bag.startswith('/') else env('PWD') + '/' + bag)"/>
   <arg name="dir_given" value="$(eval out_dir if out_dir else (bag_path[:-4] if bag_path.endswith('.bag') else bag_path) + '_replay')"/>
@@ -44,6 +46,7 @@
     <arg name="base_frame" value="$(arg base_frame)"/>
     <arg name="slam_params" value="$(arg slam_params)"/>
     <arg name="submap_scans" value="$(arg submap_scans)"/>
+    <arg name="map_update_thread" value="$(arg map_update_thread)"/>
   </include>
   <!-- scans come in bursts when the tf relay lags: a longer MessageFilter queue than slam.launch's 5 drops none -->
   <param name="slam_node/scan_subscriber_queue_size" value="100"/>

@@ -2,11 +2,12 @@
 <!-- Hector-style SLAM on /scan with the odometry prior from tf odom->base_link; publishes /map, map->odom and
      world->map (identity: with the known start pose, map coincides with world).
      roslaunch alandr slam.launch [start_x:=X start_y:=Y start_yaw:=YAW] [pub_map_odom_transform:=true]
-                                  [slam_params:=FILE] [submap_scans:=N]
+                                  [slam_params:=FILE] [submap_scans:=N] [map_update_thread:=true|false]
      Pass the simulator's start pose (launch/sim.launch args of the same names). slam_params: the parameter file, one
      per sensor kind: config/slam.yaml (the simulated Hokuyo, default) or config/slam_sick180.yaml (a real robot's
      180-degree lidar, the settings of slam_bench on CARMEN logs). submap_scans: when given, overrides the file's (20
-     turns on submaps and loop closure, 0 is one growing map: docs/slam.md). -->
+     turns on submaps and loop closure, 0 is one growing map: docs/slam.md). map_update_thread: when given, overrides
+     the file's (true: the map updates in a thread of their own, off the scan's path; the same poses). -->
 <launch>
   <arg name="start_x" default="-2.7"/>
   <arg name="start_y" default="-2.0"/>
@@ -20,6 +21,7 @@
   <arg name="output_timing" default="false"/>
   <arg name="slam_params" default="$(find alandr)/config/slam.yaml"/>
   <arg name="submap_scans" default=""/>
+  <arg name="map_update_thread" default=""/>
 
   <node name="slam_node" pkg="alandr" type="slam_node" output="screen">
     <rosparam command="load" file="$(arg slam_params)"/>
@@ -32,5 +34,7 @@
     <param name="pub_world_map_transform" value="$(arg pub_world_map_transform)"/>
     <param name="output_timing" value="$(arg output_timing)"/>
     <param if="$(eval arg('submap_scans') != '')" name="submap_scans" type="int" value="$(arg submap_scans)"/>
+    <param if="$(eval arg('map_update_thread') != '')" name="map_update_thread" type="bool"
+           value="$(arg map_update_thread)"/>
   </node>
 </launch>

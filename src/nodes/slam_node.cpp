@@ -103,7 +103,12 @@ SlamNode::SlamNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_
                   << slam_params_.initial_pose.theta << ")"
                   << (node_params_.use_tf_pose_start_estimate ? " replaced by tf " + node_params_.map_frame + " -> " +
                                                                     node_params_.base_frame + " at the first scan"
-                                                              : std::string()));
+                                                              : std::string())
+                  << (slam_params_.submap_scans > 0
+                          ? ", submaps of " + std::to_string(slam_params_.submap_scans) + " map updates" +
+                                (slam_params_.loop_closure ? " and loop closure" : "")
+                          : std::string(", one map"))
+                  << (slam_params_.map_update_thread ? ", map updates in a thread of their own" : ""));
 }
 
 void SlamNode::readParams(ros::NodeHandle& pnh)

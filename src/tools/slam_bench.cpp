@@ -7,8 +7,10 @@
 //
 // It runs GraphSlam (include/alandr/slam/graph_slam.h): with submap_scans 0 (the default) that is the Hector-style
 // front end alone; with submaps the back end closes loops in the same thread and is waited for at the end.
-// JSON: scans, ms_per_scan_mean, ms_per_scan_median, ms_per_scan_p99, ms_per_scan_max (the front end: filter +
-// matching + map update, CPU time of the one thread, the back end's share taken out), ate_rmse_m (final trajectory,
+// JSON: scans, ms_per_scan_mean, ms_per_scan_median, ms_per_scan_p99, ms_per_scan_max (the scan's path in the front
+// end: filter + matching + map update, CPU time of the one thread, the back end's share taken out; with
+// map_update_thread the map update is that thread's, map_update_thread_cpu_ms_total, and front_end_cpu_ms_per_scan is
+// the two together), ate_rmse_m (final trajectory,
 // after rigid 2-D alignment to the reference), ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m,
 // estimate_scale (the final trajectory's size against the reference's), rpe_trans_mean_m, rpe_rot_mean_deg (pose
 // pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes, loop_searches, loop_searches_skipped,
@@ -267,7 +269,7 @@ int main(int argc, char** argv)
     alandr::grid::MapLimits map_limits;
     std::vector<float> map_logodds;
     online.reserve(scans.size());
-    int rejected = 0, skipped = 0, resets = 0, grown = 0, updates = 0;
+    int rejected = 0, skipped = 0, resets = 0, updates = 0;
     bool all_ref = true;
     const double cpu0 = processCpuSeconds();
     for (const auto& b : scans)
@@ -294,7 +296,6 @@ int main(int argc, char** argv)
       rejected += r.status == slam::UpdateStatus::REJECTED_MATCH;
       skipped += r.status == slam::UpdateStatus::TOO_FEW_POINTS;
       resets += r.status == slam::UpdateStatus::RESET_TIME_JUMP;
-      grown += r.extent.grown;
       updates += r.map_updated;
       if (map_every > 0 && ms.size() % static_cast<size_t>(map_every) == 0)
       {
@@ -304,6 +305,7 @@ int main(int argc, char** argv)
       }
     }
     s.finish();
+    const double update_thread_ms = s.frontEnd().mapUpdateThreadCpuMs();
     const double cpu_ms_total = 1e3 * (processCpuSeconds() - cpu0);
     const std::vector<Pose2D> est = s.trajectory();
     std::vector<double> sorted = ms;
@@ -369,15 +371,18 @@ int main(int argc, char** argv)
               << reference_point << "\""
               << ", \"off_pairs\": " << m.off_pairs << ", \"rejected_matches\": " << rejected
               << ", \"too_few_points\": " << skipped << ", \"resets\": " << resets << ", \"map_updates\": " << updates
-              << ", \"map_grown\": " << grown << ", \"submaps\": " << g.submaps << ", \"graph_nodes\": " << g.nodes
-              << ", \"loop_searches\": " << g.loop_searches
+              << ", \"map_grown\": " << s.frontEnd().mapGrowths() << ", \"submaps\": " << g.submaps
+              << ", \"graph_nodes\": " << g.nodes << ", \"loop_searches\": " << g.loop_searches
               << ", \"loop_searches_skipped\": " << g.loop_searches_skipped
               << ", \"loop_closures\": " << g.loop_closures << ", \"rejected_closures\": " << g.rejected_closures
               << ", \"optimisations\": " << g.optimisations
               << ", \"loop_window_max_m\": " << jsonNumber(g.loop_window_max_m)
               << ", \"backend_cpu_ms_total\": " << jsonNumber(g.backend_cpu_ms_total)
               << ", \"cpu_ms_per_scan_total\": " << jsonNumber(cpu_ms_total / static_cast<double>(scans.size()))
-              << compose_json.str() << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
+              << ", \"map_update_thread_cpu_ms_total\": " << jsonNumber(update_thread_ms)
+              << ", \"front_end_cpu_ms_per_scan\": "
+              << jsonNumber(mean + update_thread_ms / static_cast<double>(scans.size())) << compose_json.str()
+              << (skipped_json.empty() ? "" : ", " + skipped_json) << "}" << std::endl;
   }
   catch (const std::exception& e)
   {

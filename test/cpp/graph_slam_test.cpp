@@ -3,7 +3,8 @@
 // back 1.6 m off the start; loop closure brings it back, inside update() and in the background, with a slip beyond
 // the base search window too (the window grows with the travel since the last closure), and a false closure offered
 // on purpose is switched off. Also: no submaps = the front end alone (same poses, no graph work), the
-// composed map (kept summed between calls: the same as composed at once), a reset on a time jump.
+// composed map (kept summed between calls: the same as composed at once), a reset on a time jump, and the same lap
+// and map with the map updates in a thread of their own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -412,6 +413,36 @@ TEST(GraphSlam, TheMapKeptSummedAlongTheRunIsTheMapComposedAtTheEnd)
   const Composed tolerant = composeAlong(ringParams(), d, 10);
   EXPECT_LT(tolerant.stats.map_placements, along.stats.map_placements);
   EXPECT_LT(differingCells(tolerant, at_end), static_cast<int>(0.002 * static_cast<double>(at_end.logodds.size())));
+}
+
+TEST(GraphSlam, AMapUpdateThreadGivesTheSameLapAndMap)
+{
+  // map_update_thread integrates each scan while update() has returned: the poses, the closures and the composed
+  // map (composed along the run, so while submaps are being written) are those of the scan thread doing it all.
+  const Drive d = lap(4.0);
+  SlamParams threaded = ringParams();
+  threaded.map_update_thread = true;
+  const LapResult a = run(ringParams(), d);
+  const LapResult b = run(threaded, d);
+  ASSERT_GT(a.stats.loop_closures, 0);
+  EXPECT_EQ(b.stats.loop_closures, a.stats.loop_closures);
+  EXPECT_EQ(b.stats.loop_searches, a.stats.loop_searches);
+  ASSERT_EQ(b.final_poses.size(), a.final_poses.size());
+  for (size_t i = 0; i < a.final_poses.size(); ++i)
+  {
+    ASSERT_EQ(b.online[i].x, a.online[i].x) << "scan " << i;
+    ASSERT_EQ(b.online[i].theta, a.online[i].theta) << "scan " << i;
+    ASSERT_EQ(b.final_poses[i].x, a.final_poses[i].x) << "scan " << i;
+    ASSERT_EQ(b.final_poses[i].y, a.final_poses[i].y) << "scan " << i;
+  }
+  const Composed ca = composeAlong(ringParams(), d, 10);
+  const Composed cb = composeAlong(threaded, d, 10);
+  EXPECT_EQ(differingCells(ca, cb), 0);
+  EXPECT_EQ(cb.logodds, ca.logodds);
+  // With the back end in its thread as well (slam_node): the lap is closed.
+  const LapResult c = run(threaded, d, true);
+  EXPECT_GT(c.stats.loop_closures, 0);
+  EXPECT_LT(std::hypot(c.final_poses.back().x - d.truth.back().x, c.final_poses.back().y - d.truth.back().y), 0.15);
 }
 
 TEST(GraphSlam, ComposingAgainWithoutChangesMovesNothing)

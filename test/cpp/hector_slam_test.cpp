@@ -2,7 +2,7 @@
 // HectorSlam processor: tracking with noisy odometry in a synthetic room, the initial pose, map update thresholds,
 // pause, too few points, time jumping back (reset) versus small backsteps (kept), map growth reported, the heading
 // correction limit on a turn, the same poses whatever the map or submap size, submaps (two active, each full after
-// twice submap_scans updates, handed out once), bad params.
+// twice submap_scans updates, handed out once), the same poses and maps with the map updates in a thread, bad params.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,6 +43,48 @@ ScanInput scanAt(const Pose2D& truth, const Pose2D& odom, double t)
   in.has_odom = true;
   in.odom_pose = odom;
   return in;
+}
+
+/// A 180-degree lidar reaching 8 m round the 10 m x 8 m room in 0.6 m steps and 45-degree turns with noisy odometry
+/// (the SICK file's defaults).
+SlamParams roomRoundParams()
+{
+  SlamParams p;
+  p.laser_max_dist = 8.0;
+  p.initial_pose = Pose2D(-3.8, -3.0, 0.0);
+  return p;
+}
+
+struct RoomRound
+{
+  std::vector<Pose2D> poses;
+  std::vector<alandr::slam::SlamUpdateResult> results;
+  int grown = 0;  ///< results reporting a growth
+};
+
+RoomRound roundTheRoom(HectorSlam& slam)
+{
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n_t(0.0, 0.01), n_r(0.0, 0.01);
+  Pose2D truth = slam.params().initial_pose, odom;
+  RoomRound round;
+  for (int k = 0; k < 80; ++k)
+  {
+    ScanInput in;
+    in.stamp = 0.5 * k;
+    in.points_base = alandr_test::simulateScan(alandr_test::roomWorld(), truth, 180, M_PI * 179.0 / 180.0, 8.0);
+    in.has_odom = true;
+    in.odom_pose = odom;
+    round.results.push_back(slam.update(in));
+    round.poses.push_back(round.results.back().pose);
+    round.grown += round.results.back().extent.grown ? 1 : 0;
+    // Anticlockwise: twelve steps along a wall, then a quarter turn in two 45-degree steps.
+    const bool turn = (k % 14) >= 12;
+    const Pose2D step = turn ? Pose2D(0.1, 0.0, M_PI / 4.0) : Pose2D(0.6, 0.0, 0.0);
+    truth = compose(truth, step);
+    odom = compose(odom, Pose2D(step.x * 1.03 + n_t(rng), n_t(rng), step.theta + n_r(rng)));
+  }
+  return round;
 }
 }  // namespace
 
@@ -218,16 +260,14 @@ TEST(HectorSlam, GrowingMapIsReported)
 
 TEST(HectorSlam, TheTrajectoryDoesNotDependOnTheMapSize)
 {
-  // A 180-degree lidar reaching 8 m goes round the 10 m x 8 m room in 0.6 m steps and 45-degree turns with noisy
-  // odometry (the SICK file's defaults: smoothed coarse levels, heading seeds, like the sparse real logs), so that
-  // each scan sees walls beyond a small map's edge. A map that has to grow and one that holds the room from the start
+  // roundTheRoom (the SICK file's defaults: smoothed coarse levels, heading seeds, like the sparse real logs): each
+  // scan sees walls beyond a small map's edge. A map that has to grow and one that holds the room from the start
   // must give the same poses (up to rounding): outside the grid is unknown, as an unknown cell inside is. It scored
   // 0.5 on the smoothed levels, where an unknown cell scores 0, so a heading seed that pushed points off the grid could
   // win (submaps here: 0.29 m apart; ACES with map_size 512: 3.13 m ATE instead of 1.41 m).
   auto run = [](bool submaps, int size)
   {
-    SlamParams p;
-    p.laser_max_dist = 8.0;
+    SlamParams p = roomRoundParams();
     if (submaps)
     {
       p.submap_scans = 10;
@@ -237,30 +277,9 @@ TEST(HectorSlam, TheTrajectoryDoesNotDependOnTheMapSize)
     {
       p.map_size = size;
     }
-    p.initial_pose = Pose2D(-3.8, -3.0, 0.0);
     HectorSlam slam(p);
-    std::mt19937 rng(5);
-    std::normal_distribution<double> n_t(0.0, 0.01), n_r(0.0, 0.01);
-    Pose2D truth = p.initial_pose, odom;
-    std::vector<Pose2D> poses;
-    int grown = 0;
-    for (int k = 0; k < 80; ++k)
-    {
-      ScanInput in;
-      in.stamp = 0.5 * k;
-      in.points_base = alandr_test::simulateScan(alandr_test::roomWorld(), truth, 180, M_PI * 179.0 / 180.0, 8.0);
-      in.has_odom = true;
-      in.odom_pose = odom;
-      const auto r = slam.update(in);
-      poses.push_back(r.pose);
-      grown += r.extent.grown ? 1 : 0;
-      // Round the room anticlockwise: twelve steps along a wall, then a quarter turn in two 45-degree steps.
-      const bool turn = (k % 14) >= 12;
-      const Pose2D step = turn ? Pose2D(0.1, 0.0, M_PI / 4.0) : Pose2D(0.6, 0.0, 0.0);
-      truth = compose(truth, step);
-      odom = compose(odom, Pose2D(step.x * 1.03 + n_t(rng), n_t(rng), step.theta + n_r(rng)));
-    }
-    return std::make_pair(poses, grown);
+    const RoomRound r = roundTheRoom(slam);
+    return std::make_pair(r.poses, r.grown);
   };
   for (const bool submaps : {false, true})
   {
@@ -411,4 +430,67 @@ TEST(SlamParams, TheSick180FileSetsEveryParameterToTheBenchDefaults)
   EXPECT_EQ(q.prior_still_trans_m, defaults.prior_still_trans_m);
   EXPECT_EQ(slamParamText(defaults, "match_iterations"), "[6, 4, 4]");
   EXPECT_THROW(slamParamText(defaults, "no_such_param"), std::invalid_argument);
+}
+
+TEST(HectorSlam, AMapUpdateThreadGivesTheSamePosesAndMaps)
+{
+  // With map_update_thread the scan is integrated (and a new submap's grid made) while update() has returned; the
+  // next update() waits for it. Small maps that grow, with and without submaps: the same poses, results and maps.
+  for (const bool submaps : {false, true})
+  {
+    SlamParams p = roomRoundParams();
+    p.map_size = 32;
+    p.submap_scans = submaps ? 10 : 0;
+    p.submap_size = 32;
+    HectorSlam inline_slam(p);
+    p.map_update_thread = true;
+    HectorSlam threaded(p);
+    const RoomRound a = roundTheRoom(inline_slam);
+    const RoomRound b = roundTheRoom(threaded);
+    const std::string what = submaps ? "submaps" : "one map";
+    int finished = 0;
+    for (size_t k = 0; k < a.results.size(); ++k)
+    {
+      const auto& ra = a.results[k];
+      const auto& rb = b.results[k];
+      ASSERT_EQ(rb.pose.x, ra.pose.x) << what << ", scan " << k;
+      ASSERT_EQ(rb.pose.y, ra.pose.y) << what << ", scan " << k;
+      ASSERT_EQ(rb.pose.theta, ra.pose.theta) << what << ", scan " << k;
+      EXPECT_EQ(rb.status, ra.status) << what << ", scan " << k;
+      EXPECT_EQ(rb.map_updated, ra.map_updated) << what << ", scan " << k;
+      EXPECT_EQ(rb.inserted_into, ra.inserted_into) << what << ", scan " << k;
+      ASSERT_EQ(rb.finished_submap == nullptr, ra.finished_submap == nullptr) << what << ", scan " << k;
+      if (ra.finished_submap)
+      {
+        EXPECT_EQ(rb.finished_submap->id, ra.finished_submap->id);
+        ++finished;
+      }
+    }
+    EXPECT_EQ(finished > 0, submaps) << what;
+    // A growth is reported with the update that made it, or with the thread one scan later.
+    EXPECT_GT(a.grown, 3) << what;
+    EXPECT_EQ(b.grown + (a.results.back().extent.grown ? 1 : 0), a.grown) << what;
+    threaded.waitForMapUpdate();
+    EXPECT_EQ(threaded.mapGrowths(), inline_slam.mapGrowths()) << what;
+    EXPECT_EQ(inline_slam.mapUpdateThreadCpuMs(), 0.0);
+    EXPECT_GT(threaded.mapUpdateThreadCpuMs(), 0.0);
+    ASSERT_EQ(threaded.activeSubmaps().size(), inline_slam.activeSubmaps().size());
+    for (size_t i = 0; i < inline_slam.activeSubmaps().size(); ++i)
+    {
+      const auto& ga = inline_slam.activeSubmaps()[i]->map->finest();
+      const auto& gb = threaded.activeSubmaps()[i]->map->finest();
+      ASSERT_EQ(gb.limits().sizeX(), ga.limits().sizeX()) << what;
+      ASSERT_EQ(gb.limits().sizeY(), ga.limits().sizeY()) << what;
+      EXPECT_EQ(gb.limits().origin(), ga.limits().origin()) << what;
+      int differ = 0;
+      for (int y = 0; y < ga.limits().sizeY(); ++y)
+      {
+        for (int x = 0; x < ga.limits().sizeX(); ++x)
+        {
+          differ += ga.logOdds(x, y) != gb.logOdds(x, y);
+        }
+      }
+      EXPECT_EQ(differ, 0) << what << ": cells of active submap " << i;
+    }
+  }
 }

@@ -2,8 +2,8 @@
 """A real log replayed through slam_node gives slam_bench's trajectory (issue 17): the first 300 scans of Freiburg 079
 (test/data/freiburg079_first300.log.gz), converted with carmen_to_bag, run once by `slam_bench --bag` and once by
 `rosrun alandr replay_slam` (rosbag play, slam_node, bag_replay on a master of their own), both with
-config/slam_sick180.yaml, with the one growing map and with submaps and loop closure (submap_scans 20). Every scan's
-pose must agree within 1 cm and 0.01 rad."""
+config/slam_sick180.yaml, with the one growing map and with submaps and loop closure (submap_scans 20, with the map
+updates in their thread: map_update_thread). Every scan's pose must agree within 1 cm and 0.01 rad."""
 import csv
 import math
 import pathlib
@@ -23,22 +23,24 @@ def read_poses(path, t_col):
         return {round(float(r[t_col]), 6): (float(r['x']), float(r['y']), float(r['theta'])) for r in csv.DictReader(f)}
 
 
-@pytest.mark.parametrize('submap_scans', [0, 20])
-def test_the_node_replaying_a_real_log_follows_slam_bench(tmp_path, package_binary, submap_scans):
+@pytest.mark.parametrize('submap_scans, thread', [(0, 'false'), (20, 'true')])
+def test_the_node_replaying_a_real_log_follows_slam_bench(tmp_path, package_binary, submap_scans, thread):
     bag = tmp_path / 'fr079.bag'
     assert carmen_to_bag.main(['carmen_to_bag', str(LOG), str(bag)]) in (0, None)
-    params = tmp_path / 'params.yaml'  # the sensor's file with this test's submap_scans, for the bench
+    params = tmp_path / 'params.yaml'  # the sensor's file with this test's two settings, for the bench
     params.write_text(''.join(line for line in PARAMS.read_text().splitlines(True)
-                              if not line.startswith('submap_scans:')) + 'submap_scans: %d\n' % submap_scans)
+                              if not line.startswith(('submap_scans:', 'map_update_thread:'))) +
+                      'submap_scans: %d\nmap_update_thread: %s\n' % (submap_scans, thread))
     bench = subprocess.run([package_binary('slam_bench'), '--bag', str(bag), '--param-file', str(params), '--out',
                             str(tmp_path / 'bench')], capture_output=True, text=True, timeout=120)
     assert bench.returncode == 0, bench.stderr
     replay = subprocess.run([str(TOP / 'tools' / 'with_free_master.sh'), 'rosrun', 'alandr', 'replay_slam', str(bag),
                              'out_dir:=' + str(tmp_path / 'node'), 'rate:=4', 'slam_params:=' + str(PARAMS),
-                             'submap_scans:=%d' % submap_scans,
+                             'submap_scans:=%d' % submap_scans, 'map_update_thread:=' + thread,
                              'start_x:=0', 'start_y:=0', 'start_yaw:=0'],  # the bench's initial_pose
                             capture_output=True, text=True, timeout=300)
     assert replay.returncode == 0, replay.stdout[-3000:] + replay.stderr[-3000:]
+    assert ('map updates in a thread of their own' in replay.stdout) == (thread == 'true'), replay.stdout[:3000]
     offline = read_poses(tmp_path / 'bench' / 'trajectory.csv', 't')
     online = read_poses(tmp_path / 'node' / 'map_trajectory.csv', 't')
     assert len(offline) == 300

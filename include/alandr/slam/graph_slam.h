@@ -171,6 +171,8 @@ private:
   void addClosureEdge(const PoseGraphEdge& edge);
   void optimise();
   void waitIdle();
+  /// Queues the matchers of the submaps finished by the last update (finished_).
+  void submitMatchers();
   void work();
 
   SlamParams params_;
@@ -179,6 +181,7 @@ private:
   ScanMatcher refine_matcher_;
   // Front-end side, touched by the caller only.
   int nodes_since_search_ = 0;
+  std::vector<int> finished_;  ///< submaps the last update finished, whose matchers are not queued yet
   int nodes_since_optimise_ = 0;
   int closures_reported_ = 0;
   Pose2D pose_;

@@ -12,12 +12,18 @@
 // receives 2 * submap_scans of them, so two are active at a time and matching runs against the older one, which
 // always holds at least submap_scans updates. A full submap is handed out once in the result (finished_submap) and
 // the front end forgets it: its cost per scan no longer depends on how far the robot has gone.
+// With map_update_thread step (4) runs in a thread of its own: update() returns once the pose is known, and the next
+// update() (or map(), waitForMapUpdate()) first waits for the integration, so the poses are the same as without it.
 #ifndef ALANDR_SLAM_HECTOR_SLAM_H
 #define ALANDR_SLAM_HECTOR_SLAM_H
 
+#include <condition_variable>
 #include <deque>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "alandr/slam/multi_res_map.h"
@@ -80,6 +86,8 @@ struct SlamParams
   // Submaps (not in hector)
   int submap_scans = 0;   ///< map updates between submap starts (each submap gets twice this); 0 = one map (hector)
   int submap_size = 512;  ///< cells per side of a new submap, centred on the robot (it grows as the map does)
+  /// Integrate scans into the map(s), and make new submaps' grids, in a thread of their own (see the file comment)
+  bool map_update_thread = false;
   // Back end (graph_slam.h, not in hector): loop closure and the pose graph; needs submap_scans > 0
   bool loop_closure = true;              ///< search finished submaps for loop closures
   int loop_search_every = 3;             ///< graph nodes between two searches (1: every node)
@@ -152,7 +160,9 @@ struct SlamUpdateResult
   Pose2D prediction;                                         ///< seed used for matching
   MatchResult match;                                         ///< finest-level result (when matched)
   bool map_updated = false;
-  MapExtentEvent extent;                          ///< map growth / edge information
+  /// The matched map's limits, and the growth / edge event of its update: this scan's, or with map_update_thread the
+  /// previous update's (integrated in the thread, reported with the next result)
+  MapExtentEvent extent;
   std::string message;                            ///< human-readable note for the caller's log, or empty
   std::vector<int> inserted_into;                 ///< ids of the submaps this scan updated (map_updated)
   std::shared_ptr<const Submap> finished_submap;  ///< a submap this update filled (submap_scans > 0), else null
@@ -165,6 +175,7 @@ class HectorSlam
 public:
   /// Throws std::invalid_argument (from SlamParams::validate) on bad parameters.
   explicit HectorSlam(const SlamParams& params);
+  ~HectorSlam();
 
   HectorSlam(const HectorSlam&) = delete;
   HectorSlam& operator=(const HectorSlam&) = delete;
@@ -192,12 +203,27 @@ public:
   {
     return covariance_;
   }
-  /// The map scans are matched against (with submaps: the older active submap).
+  /// The map scans are matched against (with submaps: the older active submap), once the pending update is in.
   const MultiResMap& map() const
   {
+    waitForMapUpdate();
     return *active_.front()->map;
   }
-  /// The active submaps, oldest first (one when submap_scans is 0).
+  /// Returns once the last scan is integrated into the maps (at once without map_update_thread). Needed before
+  /// reading a submap's map other than through map(): until then the update thread may be writing it.
+  void waitForMapUpdate() const;
+  /// CPU time the map update thread has spent (ms; 0 without map_update_thread); read after waitForMapUpdate().
+  double mapUpdateThreadCpuMs() const
+  {
+    return update_thread_cpu_ms_;
+  }
+  /// Map updates that grew the matched map since construction; read after waitForMapUpdate().
+  int mapGrowths() const
+  {
+    return map_growths_;
+  }
+  /// The active submaps, oldest first (one when submap_scans is 0). Their ids, origins and update counts are current;
+  /// their maps only after waitForMapUpdate().
   const std::deque<std::shared_ptr<Submap>>& activeSubmaps() const
   {
     return active_;
@@ -226,9 +252,25 @@ private:
   Prediction predict(const ScanInput& scan);
   /// Sets pose_ from the match (or the prediction when there is none or it is refused); false: no map update.
   bool correct(const ScanInput& scan, const Prediction& prediction, SlamUpdateResult& r);
+  /// One scan's integration into the active submaps, and the grid of a submap it starts.
+  struct MapUpdate
+  {
+    std::vector<Eigen::Vector2d> points_base;
+    Pose2D pose;
+    Pose2D laser;
+    std::vector<std::shared_ptr<Submap>> into;  ///< the matched submap first
+    std::optional<grid::MapLimits> new_map;     ///< limits of into.back()'s grid, which is made first
+    MapExtentEvent extent;                      ///< of into.front(), once integrated
+  };
   void updateMap(const ScanInput& scan, bool match_accepted, SlamUpdateResult& r);
-  /// Appends a new active submap whose map is centred on 'centre' (limits as initialLimits for a map of 'size').
-  void startSubmap(const Pose2D& centre, int size);
+  /// Appends a new active submap centred on 'centre' (limits as initialLimits for a map of 'size'); its grid is made
+  /// at once or, with 'update', by that update.
+  void startSubmap(const Pose2D& centre, int size, MapUpdate* update = nullptr);
+  std::shared_ptr<MultiResMap> makeMap(const grid::MapLimits& limits) const;
+  void integrate(MapUpdate& update) const;
+  /// Takes the completed update's extent into r, with its message; call after waitForMapUpdate().
+  void report(const MapExtentEvent& extent, SlamUpdateResult& r);
+  void updateThread();
 
   SlamParams params_;
   ScanMatcher matcher_;
@@ -245,6 +287,15 @@ private:
   double last_stamp_ = 0.0;
   bool paused_ = false;
   int map_updates_ = 0;
+  int map_growths_ = 0;
+  // map_update_thread: pending_ is handed to the thread and read back once done (guarded by update_mutex_)
+  mutable std::mutex update_mutex_;
+  mutable std::condition_variable update_cv_;
+  std::optional<MapUpdate> pending_;
+  bool pending_done_ = false;
+  bool stop_ = false;
+  double update_thread_cpu_ms_ = 0.0;
+  std::thread update_thread_;
 };
 }  // namespace slam
 }  // namespace alandr

@@ -74,6 +74,7 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
   if (r.status == UpdateStatus::RESET_TIME_JUMP)
   {
     // The front end starts a new map: the scans so far keep their poses, the graph starts again.
+    finished_.clear();
     waitIdle();
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& p : scans_)
@@ -82,6 +83,7 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
     }
     clearGraph();
   }
+  submitMatchers();
   if (r.map_updated)
   {
     addNode(scan, r);
@@ -100,6 +102,20 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
   u.new_closures = stats_.loop_closures - closures_reported_;
   closures_reported_ = stats_.loop_closures;
   return u;
+}
+
+void GraphSlam::submitMatchers()
+{
+  // A submap finished by the last update is complete once the front end has integrated that update: always so
+  // after the front end's next update() (map_update_thread), and no search reaches it before (newest_searchable).
+  for (int id : finished_)
+  {
+    Job job;
+    job.kind = Job::MATCHER;
+    job.id = id;
+    submit(std::move(job));
+  }
+  finished_.clear();
 }
 
 void GraphSlam::clearGraph()
@@ -123,6 +139,7 @@ void GraphSlam::clearGraph()
 
 void GraphSlam::reset(const Pose2D& pose)
 {
+  finished_.clear();
   waitIdle();
   front_end_.reset(pose);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -196,10 +213,7 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r)
   }
   if (r.finished_submap && params_.loop_closure)
   {
-    Job job;
-    job.kind = Job::MATCHER;
-    job.id = r.finished_submap->id;
-    submit(std::move(job));
+    finished_.push_back(r.finished_submap->id);  // its matcher from the next update on: see submitMatchers
   }
   // A finished submap that shares scans with an active one (the newest finished) overlaps the robot's view anyway:
   // matching it closes no loop. Until there is an older one (always, with one map) no search is queued.
@@ -501,6 +515,8 @@ void GraphSlam::work()
 
 void GraphSlam::finish()
 {
+  front_end_.waitForMapUpdate();
+  submitMatchers();
   waitIdle();
   bool pending = false;
   {
@@ -736,6 +752,7 @@ void GraphSlam::updateComposed(int first_active, const std::vector<Pose2D>& to_m
 
 void GraphSlam::composeMap(grid::MapLimits& limits, std::vector<float>& logodds) const
 {
+  front_end_.waitForMapUpdate();  // the active submaps' grids are then complete
   std::lock_guard<std::mutex> lock(mutex_);
   const double res = params_.map_resolution;
   if (submaps_.empty())

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "alandr/common/param_check.h"
+#include "alandr/common/thread_cpu.h"
 
 namespace alandr
 {
@@ -16,6 +17,11 @@ namespace
 void require(bool ok, const std::string& name, double value, const std::string& rule)
 {
   requireParam(ok, "slam parameter", name, value, rule);
+}
+
+void addMessage(SlamUpdateResult& r, const std::string& text)
+{
+  r.message += (r.message.empty() ? "" : "; ") + text;
 }
 }  // namespace
 
@@ -121,6 +127,10 @@ HectorSlam::HectorSlam(const SlamParams& params) : params_(params)
   }
   still_matcher_ = ScanMatcher(mp);
   reset(params_.initial_pose);
+  if (params_.map_update_thread)
+  {
+    update_thread_ = std::thread(&HectorSlam::updateThread, this);
+  }
 }
 
 grid::MapLimits HectorSlam::initialLimits(const Pose2D& start, int size, double start_x, double start_y) const
@@ -135,20 +145,32 @@ grid::MapLimits HectorSlam::initialLimits(const Pose2D& start, int size, double 
   return grid::MapLimits(params_.map_resolution, origin, size, size);
 }
 
-void HectorSlam::startSubmap(const Pose2D& centre, int size)
+std::shared_ptr<MultiResMap> HectorSlam::makeMap(const grid::MapLimits& limits) const
 {
   grid::OccupancyGridParams gp;
   gp.update_factor_free = params_.update_factor_free;
   gp.update_factor_occupied = params_.update_factor_occupied;
   gp.logodds_clamp = params_.logodds_clamp;
   gp.free_margin_m = params_.map_free_margin_m;
+  return std::make_shared<MultiResMap>(limits, params_.map_multi_res_levels, gp, params_.match_smoothed_from_level);
+}
+
+void HectorSlam::startSubmap(const Pose2D& centre, int size, MapUpdate* update)
+{
   auto s = std::make_shared<Submap>();
   s->id = next_submap_id_++;
   s->origin = Pose2D(centre.x, centre.y, 0.0);
   const bool one_map = params_.submap_scans == 0;
-  s->map = std::make_shared<MultiResMap>(
-      initialLimits(centre, size, one_map ? params_.map_start_x : 0.5, one_map ? params_.map_start_y : 0.5),
-      params_.map_multi_res_levels, gp, params_.match_smoothed_from_level);
+  const grid::MapLimits limits =
+      initialLimits(centre, size, one_map ? params_.map_start_x : 0.5, one_map ? params_.map_start_y : 0.5);
+  if (update)
+  {
+    update->new_map = limits;  // a new grid is zeroed whole: with the update, off the scan's path
+  }
+  else
+  {
+    s->map = makeMap(limits);
+  }
   active_.push_back(std::move(s));
 }
 
@@ -159,6 +181,8 @@ void HectorSlam::reset()
 
 void HectorSlam::reset(const Pose2D& pose)
 {
+  waitForMapUpdate();
+  pending_.reset();
   active_.clear();
   next_submap_id_ = 0;
   startSubmap(pose, params_.submap_scans == 0 ? params_.map_size : params_.submap_size);
@@ -173,6 +197,13 @@ void HectorSlam::reset(const Pose2D& pose)
 SlamUpdateResult HectorSlam::update(const ScanInput& scan)
 {
   SlamUpdateResult r;
+  waitForMapUpdate();
+  r.extent.limits = map().finest().limits();
+  if (pending_)
+  {
+    report(pending_->extent, r);  // the previous scan's update, done in the update thread
+    pending_.reset();
+  }
   resetOnTimeJump(scan, r);
   const Prediction prediction = predict(scan);
   r.prediction = prediction.pose;
@@ -190,7 +221,7 @@ void HectorSlam::resetOnTimeJump(const ScanInput& scan, SlamUpdateResult& r)
   {
     std::ostringstream ss;
     ss << "time jumped back by " << (last_stamp_ - scan.stamp) << " s (looping bag?): map and pose reset";
-    r.message = ss.str();
+    addMessage(r, ss.str());
     reset(reset_pose_);
     r.status = UpdateStatus::RESET_TIME_JUMP;
   }
@@ -230,7 +261,7 @@ bool HectorSlam::correct(const ScanInput& scan, const Prediction& prediction, Sl
   if (static_cast<int>(scan.points_base.size()) < params_.match_min_points)
   {
     r.status = UpdateStatus::TOO_FEW_POINTS;
-    r.message = "only " + std::to_string(scan.points_base.size()) + " usable scan points: pose from odometry";
+    addMessage(r, "only " + std::to_string(scan.points_base.size()) + " usable scan points: pose from odometry");
     pose_ = prediction.pose;
     return false;
   }
@@ -254,7 +285,7 @@ bool HectorSlam::correct(const ScanInput& scan, const Prediction& prediction, Sl
            : too_far          ? "correction too large"
                               : "low score")
        << ", score " << r.match.score << "): pose from odometry";
-    r.message = ss.str();
+    addMessage(r, ss.str());
     pose_ = prediction.pose;
     return false;
   }
@@ -262,6 +293,51 @@ bool HectorSlam::correct(const ScanInput& scan, const Prediction& prediction, Sl
   pose_ = r.match.pose;
   covariance_ = r.match.covariance;
   return true;
+}
+
+HectorSlam::~HectorSlam()
+{
+  if (update_thread_.joinable())
+  {
+    {
+      std::lock_guard<std::mutex> lock(update_mutex_);
+      stop_ = true;
+    }
+    update_cv_.notify_all();
+    update_thread_.join();
+  }
+}
+
+void HectorSlam::waitForMapUpdate() const
+{
+  if (!update_thread_.joinable())
+  {
+    return;
+  }
+  std::unique_lock<std::mutex> lock(update_mutex_);
+  update_cv_.wait(lock, [this] { return !pending_ || pending_done_; });
+}
+
+void HectorSlam::updateThread()
+{
+  std::unique_lock<std::mutex> lock(update_mutex_);
+  for (;;)
+  {
+    update_cv_.wait(lock, [this] { return stop_ || (pending_ && !pending_done_); });
+    if (stop_)
+    {
+      return;
+    }
+    lock.unlock();
+    const double t0 = threadCpuSeconds();
+    integrate(*pending_);  // the scan thread does not touch pending_ or the maps until pending_done_
+    const double ms = 1e3 * (threadCpuSeconds() - t0);
+    lock.lock();
+    update_thread_cpu_ms_ += ms;
+    map_growths_ += pending_->extent.grown ? 1 : 0;
+    pending_done_ = true;
+    update_cv_.notify_all();
+  }
 }
 
 void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdateResult& r)
@@ -272,48 +348,80 @@ void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdat
                           std::abs(moved.theta) > params_.map_update_angle_thresh;
   if (paused_ || !(first || (match_accepted && far_enough)))
   {
-    r.extent.limits = map().finest().limits();
     return;
   }
+  MapUpdate u;
   const int n = params_.submap_scans;
   if (n > 0 && active_.back()->updates >= n)
   {
-    startSubmap(pose_, params_.submap_size);
+    startSubmap(pose_, params_.submap_size, &u);
   }
-  const Pose2D laser = compose(pose_, scan.laser_in_base);
+  u.points_base = scan.points_base;
+  u.pose = pose_;
+  u.laser = compose(pose_, scan.laser_in_base);
   for (const auto& s : active_)
   {
-    // Every active submap takes the scan; the matching one's extent is reported.
-    const MapExtentEvent e =
-        s->map->integrate(scan.points_base, pose_, laser, params_.map_grow, params_.map_edge_margin);
-    if (s == active_.front())
-    {
-      r.extent = e;
-    }
+    // Every active submap takes the scan.
+    u.into.push_back(s);
     ++s->updates;
     r.inserted_into.push_back(s->id);
   }
   if (n > 0 && active_.front()->updates >= 2 * n)
   {
-    r.finished_submap = active_.front();
+    r.finished_submap = active_.front();  // complete once integrated: before the next update() returns
     active_.pop_front();
   }
   r.map_updated = true;
   last_map_update_pose_ = pose_;
   ++map_updates_;
-  std::ostringstream ss;
-  if (r.extent.grown)
+  if (params_.map_update_thread)
   {
-    ss << "map grown to " << r.extent.limits.sizeX() << " x " << r.extent.limits.sizeY() << " cells, origin ("
-       << r.extent.limits.origin().x() << ", " << r.extent.limits.origin().y() << ")";
+    {
+      std::lock_guard<std::mutex> lock(update_mutex_);
+      pending_ = std::move(u);
+      pending_done_ = false;
+    }
+    update_cv_.notify_all();
+    return;
   }
-  else if (r.extent.near_edge)
+  integrate(u);
+  map_growths_ += u.extent.grown ? 1 : 0;
+  report(u.extent, r);
+}
+
+void HectorSlam::integrate(MapUpdate& u) const
+{
+  if (u.new_map)
   {
-    ss << "robot near the map edge (map_grow false): " << r.extent.points_outside << " end points outside the map";
+    u.into.back()->map = makeMap(*u.new_map);
+  }
+  for (const auto& s : u.into)
+  {
+    const MapExtentEvent e =
+        s->map->integrate(u.points_base, u.pose, u.laser, params_.map_grow, params_.map_edge_margin);
+    if (s == u.into.front())
+    {
+      u.extent = e;
+    }
+  }
+}
+
+void HectorSlam::report(const MapExtentEvent& extent, SlamUpdateResult& r)
+{
+  r.extent = extent;
+  std::ostringstream ss;
+  if (extent.grown)
+  {
+    ss << "map grown to " << extent.limits.sizeX() << " x " << extent.limits.sizeY() << " cells, origin ("
+       << extent.limits.origin().x() << ", " << extent.limits.origin().y() << ")";
+  }
+  else if (extent.near_edge)
+  {
+    ss << "robot near the map edge (map_grow false): " << extent.points_outside << " end points outside the map";
   }
   if (!ss.str().empty())
   {
-    r.message += (r.message.empty() ? "" : "; ") + ss.str();
+    addMessage(r, ss.str());
   }
 }
 }  // namespace slam

@@ -178,6 +178,7 @@ const std::map<std::string, Accessor>& accessors()
     dbl("time_jump_reset_s", &SlamParams::time_jump_reset_s);
     integer("submap_scans", &SlamParams::submap_scans);
     integer("submap_size", &SlamParams::submap_size);
+    boolean("map_update_thread", &SlamParams::map_update_thread);
     boolean("loop_closure", &SlamParams::loop_closure);
     integer("loop_search_every", &SlamParams::loop_search_every);
     dbl("loop_search_distance_m", &SlamParams::loop_search_distance_m);
