@@ -165,13 +165,12 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
   EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
 }
 
-TEST(GraphSlam, AFinishedSubmapKeepsOnlyItsFinestLevelOnceItsMatcherIsBuilt)
+TEST(GraphSlam, AFinishedSubmapIsHandedOutWithItsFinestLevelOnlyCropped)
 {
   const Drive d = lap(4.0);
   const SlamParams p = ringParams();
   GraphSlam slam(p, false);
-  std::vector<std::shared_ptr<const alandr::slam::Submap>> finished;
-  std::vector<const alandr::grid::OccupancyGrid*> finest;
+  int finished = 0;
   for (size_t i = 0; i < d.truth.size(); ++i)
   {
     const alandr::slam::SlamUpdateResult r = slam.update(ringScan(d, i, 0.1 * static_cast<double>(i))).front_end;
@@ -181,17 +180,17 @@ TEST(GraphSlam, AFinishedSubmapKeepsOnlyItsFinestLevelOnceItsMatcherIsBuilt)
     }
     if (r.finished_submap)
     {
-      finished.push_back(r.finished_submap);
-      finest.push_back(&r.finished_submap->map->finest());
+      // MultiResMap::keepFinestOnly (occupancy_grid_test): what the back end reads, no more.
+      const alandr::grid::OccupancyGrid& g = r.finished_submap->map->finest();
+      EXPECT_EQ(r.finished_submap->map->levels(), 1) << "submap " << r.finished_submap->id;
+      const Eigen::AlignedBox2i known = g.knownCells();
+      EXPECT_LE(known.min().maxCoeff(), 3) << "submap " << r.finished_submap->id;
+      EXPECT_GE(known.max().x(), g.limits().sizeX() - 4) << "submap " << r.finished_submap->id;
+      EXPECT_GE(known.max().y(), g.limits().sizeY() - 4) << "submap " << r.finished_submap->id;
+      ++finished;
     }
   }
-  slam.finish();
-  ASSERT_GE(finished.size(), 3u);
-  for (size_t k = 0; k < finished.size(); ++k)
-  {
-    EXPECT_EQ(finished[k]->map->levels(), 1) << "submap " << finished[k]->id;
-    EXPECT_EQ(&finished[k]->map->finest(), finest[k]) << "the finest level itself is kept, not copied";
-  }
+  EXPECT_GE(finished, 3);
 }
 
 TEST(GraphSlam, TheSearchWindowGrowsWithTheTravelSinceTheLastClosure)

@@ -11,6 +11,8 @@
 
 #include "alandr/grid/occupancy_grid.h"
 #include "alandr/slam/multi_res_map.h"
+#include "alandr/slam/scan_matcher.h"
+#include "test_worlds.h"
 
 using alandr::grid::MapLimits;
 using alandr::grid::OccupancyGrid;
@@ -253,6 +255,47 @@ TEST(OccupancyGrid, GrowKeepsEveryCellAndAddsUnknownOnes)
   }
 }
 
+TEST(OccupancyGrid, CropKeepsTheBoxInPlaceAndNothingElse)
+{
+  // A 20 x 16 grid with two rays, in a smoothed field (field_sum_ too): cropped to a box that sticks out of the grid
+  // on the left, every kept cell has its value at the same world point; an empty box keeps one cell.
+  OccupancyGridParams params;
+  params.smooth_match_field = true;
+  auto make = [&params]
+  {
+    auto g = std::make_unique<OccupancyGrid>(MapLimits(0.1, Eigen::Vector2d(-1.0, 0.5), 20, 16), params);
+    g->beginScan();
+    g->integrateRay(Eigen::Vector2d(2.5, 3.5), Eigen::Vector2d(14.5, 9.5), true);
+    g->integrateRay(Eigen::Vector2d(12.5, 2.5), Eigen::Vector2d(4.5, 12.5), true);
+    return g;
+  };
+  const auto before = make();
+  const auto cropped = make();
+  OccupancyGrid& g = *cropped;
+  g.crop(Eigen::AlignedBox2i(Eigen::Vector2i(-3, 2), Eigen::Vector2i(15, 13)));
+  ASSERT_EQ(g.limits().sizeX(), 16);
+  ASSERT_EQ(g.limits().sizeY(), 12);
+  EXPECT_NEAR(g.limits().origin().x(), -1.0, 1e-12);
+  EXPECT_NEAR(g.limits().origin().y(), 0.7, 1e-12);
+  int known = 0;
+  for (int y = 0; y < 12; ++y)
+  {
+    for (int x = 0; x < 16; ++x)
+    {
+      const Eigen::Vector2i o = before->limits().cellIndex(g.limits().cellCenter(Eigen::Vector2i(x, y)));
+      ASSERT_EQ(o, Eigen::Vector2i(x, y + 2));
+      EXPECT_EQ(g.logOdds(x, y), before->logOdds(o.x(), o.y())) << x << ", " << y;
+      EXPECT_EQ(g.matchValue(x, y), before->matchValue(o.x(), o.y())) << x << ", " << y;
+      known += g.isKnown(x, y) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(known, 20);
+  EXPECT_EQ(g.matchValue(16, 0), g.unknownMatchValue()) << "outside: unknown";
+  g.crop(Eigen::AlignedBox2i());
+  EXPECT_EQ(g.limits().sizeX(), 1);
+  EXPECT_EQ(g.limits().sizeY(), 1);
+}
+
 TEST(OccupancyGrid, KnownCellsIsTheBoxOfEveryKnownCell)
 {
   // Random sets of known cells, against a scan of every cell: single cells, cells inside rows already spanned, rows
@@ -317,4 +360,60 @@ TEST(MultiResMap, LevelsHalveResolutionAndGrowTogether)
   EXPECT_FALSE(ev2.grown);
   EXPECT_TRUE(ev2.near_edge);
   EXPECT_EQ(ev2.points_outside, 2);
+}
+
+TEST(MultiResMap, KeepFinestOnlyCropsToTheKnownCellsAndMatchesAsBefore)
+{
+  // Two maps of the same three room scans, one of them finished (keepFinestOnly): one level left, cropped to 3 cells
+  // around its known cells, every cell's value at the same world point, and the finest-level matches of scans from
+  // near and far poses the same (as the loop-closure refinement uses them; to 1e-9: the cell coordinates are taken
+  // from another origin, so the last bits differ), with the raw probabilities and with a smoothed field.
+  for (const bool smooth : {false, true})
+  {
+    OccupancyGridParams gp;
+    auto make = [&]
+    {
+      auto m = std::make_unique<alandr::slam::MultiResMap>(MapLimits(0.05, Eigen::Vector2d(-8.0, -8.0), 320, 320), 3,
+                                                           gp, smooth ? 0 : 3);
+      for (const alandr::Pose2D& at :
+           {alandr::Pose2D(-2.0, -1.0, 0.3), alandr::Pose2D(-1.0, -0.5, 1.0), alandr::Pose2D(0.5, 0.0, 2.0)})
+      {
+        m->integrate(alandr_test::simulateScan(alandr_test::roomWorld(), at), at, at, true, 1.0);
+      }
+      return m;
+    };
+    const auto whole = make();
+    const auto finished = make();
+    finished->keepFinestOnly();
+    ASSERT_EQ(finished->levels(), 1);
+    const OccupancyGrid& a = whole->finest();
+    const OccupancyGrid& b = finished->finest();
+    const Eigen::AlignedBox2i known = b.knownCells();
+    EXPECT_EQ(known.min(), Eigen::Vector2i(3, 3));
+    EXPECT_EQ(known.max(), Eigen::Vector2i(b.limits().sizeX() - 4, b.limits().sizeY() - 4));
+    EXPECT_LT(b.limits().sizeX() * b.limits().sizeY(), a.limits().sizeX() * a.limits().sizeY() / 2);
+    for (int y = 0; y < b.limits().sizeY(); ++y)
+    {
+      for (int x = 0; x < b.limits().sizeX(); ++x)
+      {
+        const Eigen::Vector2i i = a.limits().cellIndex(b.limits().cellCenter(Eigen::Vector2i(x, y)));
+        ASSERT_EQ(b.logOdds(x, y), a.logOdds(i.x(), i.y()));
+        ASSERT_EQ(b.matchValue(x, y), a.matchValue(i.x(), i.y()));
+      }
+    }
+    alandr::slam::ScanMatcher matcher{alandr::slam::ScanMatcherParams()};
+    for (const alandr::Pose2D& truth : {alandr::Pose2D(-1.5, -0.8, 0.6), alandr::Pose2D(3.5, 2.5, -2.0)})
+    {
+      const std::vector<Eigen::Vector2d> scan = alandr_test::simulateScan(alandr_test::roomWorld(), truth);
+      const alandr::Pose2D seed(truth.x + 0.1, truth.y - 0.08, truth.theta + 0.05);
+      const alandr::slam::MatchResult ma = matcher.match(a, scan, seed, 10, seed);
+      const alandr::slam::MatchResult mb = matcher.match(b, scan, seed, 10, seed);
+      const char* what = smooth ? "smoothed" : "raw";
+      EXPECT_NEAR(mb.pose.x, ma.pose.x, 1e-9) << what;
+      EXPECT_NEAR(mb.pose.y, ma.pose.y, 1e-9) << what;
+      EXPECT_NEAR(mb.pose.theta, ma.pose.theta, 1e-9) << what;
+      EXPECT_NEAR(mb.score, ma.score, 1e-9) << what;
+      EXPECT_TRUE(mb.covariance.isApprox(ma.covariance, 1e-6)) << what;
+    }
+  }
 }

@@ -142,6 +142,9 @@ public:
 
   /// Grows the grid by the given number of cells on each side (>= 0), keeping cell contents in place in the world.
   void grow(int add_left, int add_bottom, int add_right, int add_top);
+  /// Shrinks the grid to the box of cell indices 'keep' (inclusive, clipped to the grid; an empty box keeps one
+  /// cell), keeping cell contents in place in the world; the memory of the rest is given back.
+  void crop(const Eigen::AlignedBox2i& keep);
   /// Forgets everything (all cells unknown).
   void clear();
 

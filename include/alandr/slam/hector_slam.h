@@ -10,8 +10,9 @@
 // With submap_scans > 0 the map is a sequence of bounded submaps instead of one ever-growing grid (Hess et al., ICRA
 // 2016, sec. IV, cartographer's two active submaps): a new submap starts every submap_scans map updates, each
 // receives 2 * submap_scans of them, so two are active at a time and matching runs against the older one, which
-// always holds at least submap_scans updates. A full submap is handed out once in the result (finished_submap) and
-// the front end forgets it: its cost per scan no longer depends on how far the robot has gone.
+// always holds at least submap_scans updates. A full submap is handed out once in the result (finished_submap), with
+// its finest level only, cropped to its known cells (MultiResMap::keepFinestOnly), and the front end forgets it: its
+// cost per scan no longer depends on how far the robot has gone.
 // With map_update_thread step (4) runs in a thread of its own: update() returns once the pose is known, and the next
 // update() (or map(), waitForMapUpdate()) first waits for the integration, so the poses are the same as without it.
 #ifndef ALANDR_SLAM_HECTOR_SLAM_H
@@ -260,6 +261,7 @@ private:
     Pose2D laser;
     std::vector<std::shared_ptr<Submap>> into;  ///< the matched submap first
     std::optional<grid::MapLimits> new_map;     ///< limits of into.back()'s grid, which is made first
+    bool finishes_front = false;                ///< into.front() is then finished: keep its finest level, cropped
     MapExtentEvent extent;                      ///< of into.front(), once integrated
   };
   void updateMap(const ScanInput& scan, bool match_accepted, SlamUpdateResult& r);

@@ -76,13 +76,12 @@ public:
                            const Pose2D& laser_in_map, bool allow_grow, double margin_m);
 
   void clear();
-  /// Drops every level but the finest, for a map that is no longer matched coarse to fine or updated (a finished
-  /// submap: the loop-closure search and the composed map read its finest level only). The map stays valid: a
-  /// one-level map, matched and updated on that level.
-  void keepFinestOnly()
-  {
-    grids_.resize(1);
-  }
+  /// Drops every level but the finest and crops that to the box of its known cells and 3 cells more, for a map that
+  /// is no longer matched coarse to fine or updated (a finished submap: the loop-closure search and the composed map
+  /// read its finest level only). A match reads the same values as before: outside the grid is unknown, as the
+  /// cells cropped were, and the bilinear stencil (1 cell) and a smoothed field's kernel (2 cells) stay inside. The
+  /// map stays valid: a one-level map, matched and updated on that level (it grows again when a scan needs it).
+  void keepFinestOnly();
 
 private:
   std::vector<std::unique_ptr<grid::OccupancyGrid>> grids_;

@@ -428,6 +428,37 @@ void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_to
   cells_.swap(grown);
 }
 
+void OccupancyGrid::crop(const Eigen::AlignedBox2i& keep)
+{
+  Eigen::AlignedBox2i box = keep.intersection(
+      Eigen::AlignedBox2i(Eigen::Vector2i::Zero(), Eigen::Vector2i(limits_.sizeX() - 1, limits_.sizeY() - 1)));
+  if (box.isEmpty())
+  {
+    box = Eigen::AlignedBox2i(Eigen::Vector2i::Zero(), Eigen::Vector2i::Zero());
+  }
+  const int old_x = limits_.sizeX();
+  const int nx = box.sizes().x() + 1, ny = box.sizes().y() + 1;
+  const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
+  std::vector<Cell, HugePageAllocator<Cell>> kept(n);
+  std::vector<float, HugePageAllocator<float>> kept_match(n);
+  std::vector<float, HugePageAllocator<float>> kept_sum(field_sum_.empty() ? 0 : n);
+  for (int y = 0; y < ny; ++y)
+  {
+    const long from = static_cast<long>(y + box.min().y()) * old_x + box.min().x();
+    const long to = static_cast<long>(y) * nx;
+    std::copy(cells_.begin() + from, cells_.begin() + from + nx, kept.begin() + to);
+    std::copy(match_.begin() + from, match_.begin() + from + nx, kept_match.begin() + to);
+    if (!field_sum_.empty())
+    {
+      std::copy(field_sum_.begin() + from, field_sum_.begin() + from + nx, kept_sum.begin() + to);
+    }
+  }
+  limits_ = MapLimits(limits_.resolution(), limits_.origin() + box.min().cast<double>() * limits_.resolution(), nx, ny);
+  cells_.swap(kept);
+  match_.swap(kept_match);
+  field_sum_.swap(kept_sum);
+}
+
 void OccupancyGrid::clear()
 {
   std::fill(cells_.begin(), cells_.end(), Cell());

@@ -289,8 +289,6 @@ void GraphSlam::buildMatcher(int submap)
   auto matcher = std::make_unique<CorrelativeMatcher>(s->map->finest(), cp);  // a finished submap no longer changes
   std::lock_guard<std::mutex> lock(mutex_);
   submaps_[static_cast<size_t>(submap)].matcher = std::move(matcher);
-  // Its coarser levels served the front end's matching only; the back end reads the finest level.
-  s->map->keepFinestOnly();
 }
 
 void GraphSlam::searchLoops(const Job& job)

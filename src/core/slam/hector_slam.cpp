@@ -370,6 +370,7 @@ void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdat
   {
     r.finished_submap = active_.front();  // complete once integrated: before the next update() returns
     active_.pop_front();
+    u.finishes_front = true;
   }
   r.map_updated = true;
   last_map_update_pose_ = pose_;
@@ -403,6 +404,12 @@ void HectorSlam::integrate(MapUpdate& u) const
     {
       u.extent = e;
     }
+  }
+  if (u.finishes_front)
+  {
+    // Only the finest level is read from now on (loop-closure search, composed map). Done here, by the thread that
+    // made the grids, so that the memory given back is reused for the next ones (each thread has its malloc arena).
+    u.into.front()->map->keepFinestOnly();
   }
 }
 

@@ -218,6 +218,14 @@ MapExtentEvent MultiResMap::integrate(const std::vector<Eigen::Vector2d>& points
   return ev;
 }
 
+void MultiResMap::keepFinestOnly()
+{
+  grids_.resize(1);
+  const Eigen::AlignedBox2i known = grids_.front()->knownCells();
+  const Eigen::Vector2i margin(3, 3);
+  grids_.front()->crop(known.isEmpty() ? known : Eigen::AlignedBox2i(known.min() - margin, known.max() + margin));
+}
+
 void MultiResMap::clear()
 {
   for (auto& g : grids_)
