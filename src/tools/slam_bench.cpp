@@ -10,8 +10,8 @@
 // JSON: scans, ms_per_scan_mean, ms_per_scan_median, ms_per_scan_p99, ms_per_scan_max (the scan's path in the front
 // end: filter + matching + map update, CPU time of the one thread, the back end's share taken out; with
 // map_update_thread the map update is that thread's, map_update_thread_cpu_ms_total, and front_end_cpu_ms_per_scan is
-// the two together), ate_rmse_m (final trajectory,
-// after rigid 2-D alignment to the reference), ate_online_rmse_m (the pose as given out at each scan), ate_unaligned_m,
+// the two together), ate_rmse_m (final trajectory, after rigid 2-D alignment to the reference), ate_online_rmse_m
+// (the pose as given out at each scan), ate_unaligned_m,
 // estimate_scale (the final trajectory's size against the reference's), rpe_trans_mean_m, rpe_rot_mean_deg (pose
 // pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes, loop_searches, loop_searches_skipped,
 // loop_closures, rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total (getrusage: every

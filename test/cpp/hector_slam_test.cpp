@@ -57,7 +57,6 @@ SlamParams roomRoundParams()
 
 struct RoomRound
 {
-  std::vector<Pose2D> poses;
   std::vector<alandr::slam::SlamUpdateResult> results;
   int grown = 0;  ///< results reporting a growth
 };
@@ -76,7 +75,6 @@ RoomRound roundTheRoom(HectorSlam& slam)
     in.has_odom = true;
     in.odom_pose = odom;
     round.results.push_back(slam.update(in));
-    round.poses.push_back(round.results.back().pose);
     round.grown += round.results.back().extent.grown ? 1 : 0;
     // Anticlockwise: twelve steps along a wall, then a quarter turn in two 45-degree steps.
     const bool turn = (k % 14) >= 12;
@@ -279,7 +277,12 @@ TEST(HectorSlam, TheTrajectoryDoesNotDependOnTheMapSize)
     }
     HectorSlam slam(p);
     const RoomRound r = roundTheRoom(slam);
-    return std::make_pair(r.poses, r.grown);
+    std::vector<Pose2D> poses;
+    for (const auto& u : r.results)
+    {
+      poses.push_back(u.pose);
+    }
+    return std::make_pair(poses, r.grown);
   };
   for (const bool submaps : {false, true})
   {

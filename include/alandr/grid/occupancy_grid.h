@@ -166,6 +166,9 @@ private:
     return lut[static_cast<size_t>(std::min(static_cast<int>(lut.size()) - 1, std::max(0, k)))];
   }
   void setLogOdds(int index, Cell& c, float l);
+  /// grow() and crop(): the grid becomes nx x ny cells whose cell (0, 0) is the old cell (x0, y0); old cells outside
+  /// the new frame are dropped, new ones outside the old grid are unknown.
+  void reframe(int x0, int y0, int nx, int ny);
   /// Free update of the cells from (x0, y0) up to, excluding, (x1, y1) (integrateRay's steps 1-2).
   template <bool SMOOTH>
   void walkFree(int x0, int y0, int x1, int y1);

@@ -256,7 +256,7 @@ private:
   /// One scan's integration into the active submaps, and the grid of a submap it starts.
   struct MapUpdate
   {
-    std::vector<Eigen::Vector2d> points_base;
+    std::vector<Eigen::Vector2d> points_base;  ///< the scan's copy, for the update thread only
     Pose2D pose;
     Pose2D laser;
     std::vector<std::shared_ptr<Submap>> into;  ///< the matched submap first
@@ -269,7 +269,8 @@ private:
   /// at once or, with 'update', by that update.
   void startSubmap(const Pose2D& centre, int size, MapUpdate* update = nullptr);
   std::shared_ptr<MultiResMap> makeMap(const grid::MapLimits& limits) const;
-  void integrate(MapUpdate& update) const;
+  /// Integrates the scan (and counts a growth of the matched map); in the update thread with map_update_thread.
+  void integrate(MapUpdate& update, const std::vector<Eigen::Vector2d>& points_base);
   /// Takes the completed update's extent into r, with its message; call after waitForMapUpdate().
   void report(const MapExtentEvent& extent, SlamUpdateResult& r);
   void updateThread();
@@ -290,7 +291,8 @@ private:
   bool paused_ = false;
   int map_updates_ = 0;
   int map_growths_ = 0;
-  // map_update_thread: pending_ is handed to the thread and read back once done (guarded by update_mutex_)
+  // map_update_thread: pending_ is handed to the thread and read back once done (guarded by update_mutex_, as are
+  // map_growths_ and update_thread_cpu_ms_ while the thread works)
   mutable std::mutex update_mutex_;
   mutable std::condition_variable update_cv_;
   std::optional<MapUpdate> pending_;

@@ -402,30 +402,7 @@ void OccupancyGrid::grow(int add_left, int add_bottom, int add_right, int add_to
   {
     throw std::invalid_argument("OccupancyGrid::grow: negative growth");
   }
-  const int old_x = limits_.sizeX(), old_y = limits_.sizeY();
-  const int nx = old_x + add_left + add_right, ny = old_y + add_bottom + add_top;
-  const Eigen::Vector2d origin = limits_.origin() - Eigen::Vector2d(add_left, add_bottom) * limits_.resolution();
-  const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
-  std::vector<Cell, HugePageAllocator<Cell>> grown(n);
-  std::vector<float, HugePageAllocator<float>> grown_match(n, unknownMatchValue());
-  std::vector<float, HugePageAllocator<float>> grown_sum(field_sum_.empty() ? 0 : n, 0.0f);
-  for (int y = 0; y < old_y; ++y)
-  {
-    if (!field_sum_.empty())
-    {
-      std::copy(field_sum_.begin() + static_cast<long>(y) * old_x,
-                field_sum_.begin() + static_cast<long>(y + 1) * old_x,
-                grown_sum.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
-    }
-    std::copy(cells_.begin() + static_cast<long>(y) * old_x, cells_.begin() + static_cast<long>(y + 1) * old_x,
-              grown.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
-    std::copy(match_.begin() + static_cast<long>(y) * old_x, match_.begin() + static_cast<long>(y + 1) * old_x,
-              grown_match.begin() + static_cast<long>(y + add_bottom) * nx + add_left);
-  }
-  limits_ = MapLimits(limits_.resolution(), origin, nx, ny);
-  match_.swap(grown_match);
-  field_sum_.swap(grown_sum);
-  cells_.swap(grown);
+  reframe(-add_left, -add_bottom, limits_.sizeX() + add_left + add_right, limits_.sizeY() + add_bottom + add_top);
 }
 
 void OccupancyGrid::crop(const Eigen::AlignedBox2i& keep)
@@ -436,27 +413,34 @@ void OccupancyGrid::crop(const Eigen::AlignedBox2i& keep)
   {
     box = Eigen::AlignedBox2i(Eigen::Vector2i::Zero(), Eigen::Vector2i::Zero());
   }
-  const int old_x = limits_.sizeX();
-  const int nx = box.sizes().x() + 1, ny = box.sizes().y() + 1;
+  reframe(box.min().x(), box.min().y(), box.sizes().x() + 1, box.sizes().y() + 1);
+}
+
+void OccupancyGrid::reframe(int x0, int y0, int nx, int ny)
+{
+  const int old_x = limits_.sizeX(), old_y = limits_.sizeY();
   const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
-  std::vector<Cell, HugePageAllocator<Cell>> kept(n);
-  std::vector<float, HugePageAllocator<float>> kept_match(n);
-  std::vector<float, HugePageAllocator<float>> kept_sum(field_sum_.empty() ? 0 : n);
-  for (int y = 0; y < ny; ++y)
+  std::vector<Cell, HugePageAllocator<Cell>> cells(n);
+  std::vector<float, HugePageAllocator<float>> match(n, unknownMatchValue());
+  std::vector<float, HugePageAllocator<float>> sum(field_sum_.empty() ? 0 : n, 0.0f);
+  // The old cells inside the new frame, row by row: old x in [xa, xb), old y in [ya, yb).
+  const int xa = std::max(0, x0), xb = std::min(old_x, x0 + nx);
+  const int ya = std::max(0, y0), yb = std::min(old_y, y0 + ny);
+  for (int y = ya; y < yb && xa < xb; ++y)
   {
-    const long from = static_cast<long>(y + box.min().y()) * old_x + box.min().x();
-    const long to = static_cast<long>(y) * nx;
-    std::copy(cells_.begin() + from, cells_.begin() + from + nx, kept.begin() + to);
-    std::copy(match_.begin() + from, match_.begin() + from + nx, kept_match.begin() + to);
+    const long from = static_cast<long>(y) * old_x + xa;
+    const long to = static_cast<long>(y - y0) * nx + (xa - x0);
+    std::copy(cells_.begin() + from, cells_.begin() + from + (xb - xa), cells.begin() + to);
+    std::copy(match_.begin() + from, match_.begin() + from + (xb - xa), match.begin() + to);
     if (!field_sum_.empty())
     {
-      std::copy(field_sum_.begin() + from, field_sum_.begin() + from + nx, kept_sum.begin() + to);
+      std::copy(field_sum_.begin() + from, field_sum_.begin() + from + (xb - xa), sum.begin() + to);
     }
   }
-  limits_ = MapLimits(limits_.resolution(), limits_.origin() + box.min().cast<double>() * limits_.resolution(), nx, ny);
-  cells_.swap(kept);
-  match_.swap(kept_match);
-  field_sum_.swap(kept_sum);
+  limits_ = MapLimits(limits_.resolution(), limits_.origin() + Eigen::Vector2d(x0, y0) * limits_.resolution(), nx, ny);
+  cells_.swap(cells);
+  match_.swap(match);
+  field_sum_.swap(sum);
 }
 
 void OccupancyGrid::clear()

@@ -74,7 +74,6 @@ GraphSlamUpdate GraphSlam::update(const ScanInput& scan)
   if (r.status == UpdateStatus::RESET_TIME_JUMP)
   {
     // The front end starts a new map: the scans so far keep their poses, the graph starts again.
-    finished_.clear();
     waitIdle();
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& p : scans_)
@@ -133,13 +132,13 @@ void GraphSlam::clearGraph()
   last_scan_node_ = -1;
   optimised_ = false;
   nodes_since_search_ = 0;
+  finished_.clear();
   nodes_since_optimise_ = 0;
   closures_reported_ = stats_.loop_closures;
 }
 
 void GraphSlam::reset(const Pose2D& pose)
 {
-  finished_.clear();
   waitIdle();
   front_end_.reset(pose);
   std::lock_guard<std::mutex> lock(mutex_);

@@ -330,11 +330,10 @@ void HectorSlam::updateThread()
     }
     lock.unlock();
     const double t0 = threadCpuSeconds();
-    integrate(*pending_);  // the scan thread does not touch pending_ or the maps until pending_done_
-    const double ms = 1e3 * (threadCpuSeconds() - t0);
+    // The scan thread touches neither pending_, the maps nor the counts until pending_done_.
+    integrate(*pending_, pending_->points_base);
+    update_thread_cpu_ms_ += 1e3 * (threadCpuSeconds() - t0);
     lock.lock();
-    update_thread_cpu_ms_ += ms;
-    map_growths_ += pending_->extent.grown ? 1 : 0;
     pending_done_ = true;
     update_cv_.notify_all();
   }
@@ -356,7 +355,6 @@ void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdat
   {
     startSubmap(pose_, params_.submap_size, &u);
   }
-  u.points_base = scan.points_base;
   u.pose = pose_;
   u.laser = compose(pose_, scan.laser_in_base);
   for (const auto& s : active_)
@@ -377,6 +375,7 @@ void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdat
   ++map_updates_;
   if (params_.map_update_thread)
   {
+    u.points_base = scan.points_base;  // the scan is the caller's once update() returns
     {
       std::lock_guard<std::mutex> lock(update_mutex_);
       pending_ = std::move(u);
@@ -385,12 +384,11 @@ void HectorSlam::updateMap(const ScanInput& scan, bool match_accepted, SlamUpdat
     update_cv_.notify_all();
     return;
   }
-  integrate(u);
-  map_growths_ += u.extent.grown ? 1 : 0;
+  integrate(u, scan.points_base);
   report(u.extent, r);
 }
 
-void HectorSlam::integrate(MapUpdate& u) const
+void HectorSlam::integrate(MapUpdate& u, const std::vector<Eigen::Vector2d>& points_base)
 {
   if (u.new_map)
   {
@@ -398,13 +396,13 @@ void HectorSlam::integrate(MapUpdate& u) const
   }
   for (const auto& s : u.into)
   {
-    const MapExtentEvent e =
-        s->map->integrate(u.points_base, u.pose, u.laser, params_.map_grow, params_.map_edge_margin);
+    const MapExtentEvent e = s->map->integrate(points_base, u.pose, u.laser, params_.map_grow, params_.map_edge_margin);
     if (s == u.into.front())
     {
       u.extent = e;
     }
   }
+  map_growths_ += u.extent.grown ? 1 : 0;
   if (u.finishes_front)
   {
     // Only the finest level is read from now on (loop-closure search, composed map). Done here, by the thread that
