@@ -2,9 +2,9 @@
 // GraphSlam: a lap of a ring corridor with a wheel slip where the lidar cannot see it, so the front end alone comes
 // back 1.6 m off the start; loop closure brings it back, inside update() and in the background, with a slip beyond
 // the base search window too (the window grows with the travel since the last closure), and a false closure offered
-// on purpose is switched off. Also: no submaps = the front end alone (same poses, no graph work), the
-// composed map (kept summed between calls: the same as composed at once), a reset on a time jump, and the same lap
-// and map with the map updates in a thread of their own.
+// on purpose is switched off, and each finished submap moves with its middle scan. Also: no submaps = the front end
+// alone (same poses, no graph work), the composed map (kept summed between calls: the same as composed at once), a
+// reset on a time jump, and the same lap and map with the map updates in a thread of their own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -163,6 +163,59 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
   EXPECT_LE(rmse(with.final_poses, d.truth), rmse(without.final_poses, d.truth));
   // The pose given out after the closure is corrected too, not only the final trajectory.
   EXPECT_LT(std::hypot(with.online.back().x - d.truth.back().x, with.online.back().y - d.truth.back().y), 0.15);
+}
+
+TEST(GraphSlam, ASubmapMovesWithItsMiddleScan)
+{
+  // What a submap holds is drawn by all of its scans, where the front end put them. Here the scans after the slip
+  // are 1.5 m off along the north straight, and the closures move them back, so the graph bends the scans of a
+  // submap apart. A submap is tied to its first scan until its middle one (scan submap_scans, counting from 0) comes,
+  // then to that one: after the lap each finished submap sits where its middle scan says; the first submap stays with
+  // its first.
+  const Drive d = lap(4.0);
+  const SlamParams p = ringParams();
+  GraphSlam slam(p);
+  std::vector<Pose2D> local;                 // the front end's pose of every scan (SLAM frame)
+  std::vector<std::vector<size_t>> members;  // per submap id, the scans inserted into it
+  std::vector<Pose2D> origins;               // per submap id, its origin (SLAM frame)
+  for (size_t i = 0; i < d.truth.size(); ++i)
+  {
+    const alandr::slam::GraphSlamUpdate u = slam.update(ringScan(d, i, 0.1 * static_cast<double>(i)));
+    local.push_back(u.front_end.pose);
+    for (const auto& s : slam.frontEnd().activeSubmaps())
+    {
+      origins.resize(std::max(origins.size(), static_cast<size_t>(s->id) + 1));
+      origins[static_cast<size_t>(s->id)] = s->origin;
+    }
+    for (int id : u.front_end.inserted_into)
+    {
+      members.resize(std::max(members.size(), static_cast<size_t>(id) + 1));
+      members[static_cast<size_t>(id)].push_back(i);
+    }
+  }
+  slam.finish();
+  ASSERT_GT(slam.stats().loop_closures, 0);
+  EXPECT_THROW(slam.submapPose(static_cast<int>(origins.size())), std::out_of_range);
+  const std::vector<Pose2D> poses = slam.trajectory();
+  // How far submap id's optimised origin is from where scan i's optimised pose puts it (the front end's relation).
+  auto off = [&](int id, size_t i)
+  {
+    const Pose2D said = compose(poses[i], between(local[i], origins[static_cast<size_t>(id)]));
+    return translationNorm(between(said, slam.submapPose(id)));
+  };
+  const int finished = slam.frontEnd().activeSubmaps().front()->id;
+  ASSERT_GE(finished, 10);
+  const size_t middle = static_cast<size_t>(p.submap_scans);
+  EXPECT_LT(off(0, members[0].front()), 0.01);
+  double bent = 0.0;  // the largest difference between what a finished submap's first and middle scans say
+  for (int id = 1; id < finished; ++id)
+  {
+    const std::vector<size_t>& m = members[static_cast<size_t>(id)];
+    ASSERT_EQ(m.size(), 2 * middle) << "submap " << id;
+    EXPECT_LT(off(id, m[middle]), 0.01) << "submap " << id;
+    bent = std::max(bent, off(id, m.front()));
+  }
+  EXPECT_GT(bent, 0.05);  // so the test tells the two apart
 }
 
 TEST(GraphSlam, AFinishedSubmapIsHandedOutWithItsFinestLevelOnlyCropped)

@@ -3,21 +3,22 @@
 // cartographer's global SLAM does (Hess et al., "Real-time loop closure in 2D LIDAR SLAM", ICRA 2016, sec. V).
 // Steps per scan: (1) the front end matches the scan against its older active submap and gives its pose in the SLAM
 // (local) frame; (2) a scan that updated the map becomes a graph node, tied to the previous node by the front end's
-// motion, and a new submap becomes a node tied rigidly to the scan that started it; (3) every loop_search_every-th
-// node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h) refined by Gauss-Newton, in
-// every finished submap that shares no scan with an active one and holds a scan taken within loop_search_distance_m
-// of the node's optimised pose, unless its last search closed no loop from within loop_retry_distance_m (the scan
-// thinned to loop_point_spacing_m; distance and search windows grow with the travel since the last closure,
-// loop_window_growth_per_m); a match scoring at least loop_min_score,
-// inside the search window (not on its border) and fixing both directions of translation becomes a loop-closure edge
-// with a robust (Huber) loss; (4) every optimize_every nodes with new closures (and at finish()) the graph is optimised
-// with Ceres (pose_graph.h), the first submap held where the start pose put it, so that map = world when the start pose
-// is known; a closure whose chi2 then exceeds loop_max_chi2 is switched off and the graph optimised again. The pose of
-// a scan in the map is its node's (or the last node's) optimised pose composed with the front end's motion since.
-// Results are returned, never printed. Threads: one caller. With background = true the loop-closure search and the
-// optimisation (steps 3-4) run in a thread of their own, on a copy of the graph, and their result is taken in when it
-// is done (slam_node); with false (slam_bench, the tests) they run inside update(), so that a run is repeatable to the
-// bit. The reasons for these rules, with figures: docs/slam.md.
+// motion, and a new submap becomes a node tied rigidly to the scan that started it, and from its middle scan on (its
+// scan submap_scans counting from 0, the first of the next submap) to that one instead, except the first submap; (3)
+// every loop_search_every-th node is searched, with the branch-and-bound correlative matcher (correlative_matcher.h)
+// refined by Gauss-Newton, in every finished submap that shares no scan with an active one and holds a scan taken
+// within loop_search_distance_m of the node's optimised pose, unless its last search closed no loop from within
+// loop_retry_distance_m (the scan thinned to loop_point_spacing_m; distance and search windows grow with the travel
+// since the last closure, loop_window_growth_per_m); a match scoring at least loop_min_score, inside the search window
+// (not on its border) and fixing both directions of translation becomes a loop-closure edge with a robust (Huber) loss;
+// (4) every optimize_every nodes with new closures (and at finish()) the graph is optimised with Ceres (pose_graph.h),
+// the first submap held where the start pose put it, so that map = world when the start pose is known; a closure whose
+// chi2 then exceeds loop_max_chi2 is switched off and the graph optimised again. The pose of a scan in the map is its
+// node's (or the last node's) optimised pose composed with the front end's motion since. Results are returned, never
+// printed. Threads: one caller. With background = true the loop-closure search and the optimisation (steps 3-4) run in
+// a thread of their own, on a copy of the graph, and their result is taken in when it is done (slam_node); with false
+// (slam_bench, the tests) they run inside update(), so that a run is repeatable to the bit. The reasons for these
+// rules, with figures: docs/slam.md.
 #ifndef ALANDR_SLAM_GRAPH_SLAM_H
 #define ALANDR_SLAM_GRAPH_SLAM_H
 
@@ -98,6 +99,9 @@ public:
 
   /// Map pose of every scan given to update() since the last reset(), at the graph's current optimisation.
   std::vector<Pose2D> trajectory() const;
+  /// Map pose of submap 'id''s origin (Submap::origin, a pose in the SLAM frame) at the graph's current
+  /// optimisation; throws std::out_of_range for an id the graph has no submap of (since the last reset()).
+  Pose2D submapPose(int id) const;
   GraphSlamStats stats() const;
   const HectorSlam& frontEnd() const
   {
@@ -117,6 +121,7 @@ private:
     int node = -1;                                ///< its node in the graph
     std::unique_ptr<CorrelativeMatcher> matcher;  ///< once finished (never replaced: the search keeps a pointer)
     std::vector<int> scan_nodes;                  ///< the scan nodes inserted into it
+    size_t anchor_edge = 0;                       ///< the edge that ties it to one of them (see addNode)
     std::optional<Pose2D> missed_at;  ///< the node pose of its last search when that closed no loop (loop_retry_*)
   };
   struct ScanPose

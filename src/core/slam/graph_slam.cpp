@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -185,15 +187,25 @@ void GraphSlam::addNode(const ScanInput& scan, const SlamUpdateResult& r)
     ++stats_.nodes;
     for (int id : r.inserted_into)
     {
+      // A submap is rigid and moves with one of its scans: the one that started it (its frame's), and from its middle
+      // scan on that one instead. What a submap holds is drawn by all of its scans, each where the front end put it,
+      // so it drifts from its first scan's frame as they come; its middle scan sits in it best (docs/slam.md). The
+      // first submap keeps its first scan, the start pose.
       SubmapEntry& e = submaps_[static_cast<size_t>(id)];
-      if (e.scan_nodes.empty())
+      const bool middle = id > 0 && e.scan_nodes.size() == static_cast<size_t>(params_.submap_scans);
+      if (e.scan_nodes.empty() || middle)
       {
-        // A submap is rigid and moves with the scan that started it.
         PoseGraphEdge edge;
         edge.from = n;
         edge.to = e.node;
         edge.relative = between(r.pose, e.submap->origin);
         edge.information = local_info;
+        if (middle)
+        {
+          graph_.setEdgeEnabled(e.anchor_edge, false);
+          graph_.setPose(e.node, compose(graph_.pose(n), edge.relative));
+        }
+        e.anchor_edge = graph_.edges();
         graph_.addEdge(edge);
       }
       e.scan_nodes.push_back(n);
@@ -537,6 +549,17 @@ GraphSlamStats GraphSlam::stats() const
 Pose2D GraphSlam::mapPose(const ScanPose& s) const
 {
   return s.node < 0 || !optimised_ ? s.pose : compose(graph_.pose(s.node), s.from_node);
+}
+
+Pose2D GraphSlam::submapPose(int id) const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (id < 0 || id >= static_cast<int>(submaps_.size()))
+  {
+    throw std::out_of_range("GraphSlam::submapPose: no submap " + std::to_string(id) + " (the graph has " +
+                            std::to_string(submaps_.size()) + ")");
+  }
+  return graph_.pose(submaps_[static_cast<size_t>(id)].node);
 }
 
 std::vector<Pose2D> GraphSlam::trajectory() const
