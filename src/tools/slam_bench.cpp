@@ -14,9 +14,10 @@
 // (the pose as given out at each scan), ate_unaligned_m,
 // estimate_scale (the final trajectory's size against the reference's), rpe_trans_mean_m, rpe_rot_mean_deg (pose
 // pairs ~1 m of travel apart), lost, the back end's submaps, graph_nodes, loop_searches, loop_searches_skipped,
-// loop_closures, rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total (getrusage: every
-// thread, reading excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the reader
-// skipped, include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets trajectory.csv
+// loop_candidates_scored (the searches' work, which the host's speed does not change), loop_closures,
+// rejected_closures, optimisations, backend_cpu_ms_total, cpu_ms_per_scan_total (getrusage: every thread, reading
+// excluded), plus diagnostic counts; for --carmen also skipped_lines (reason -> lines the reader skipped,
+// include/alandr/io/carmen.h) and skipped_lines_total, with the totals on stderr. DIR gets trajectory.csv
 // (scan,t,x,y,theta: base_link in map, final poses, one row per input scan in input order), trajectory_online.csv (the
 // same columns, the pose as given out at each scan) and map.png (the submaps composed at their final poses, finest
 // resolution; white free, black occupied, grey unknown, north up). The reference is a CARMEN log's corrected poses, or
@@ -374,6 +375,7 @@ int main(int argc, char** argv)
               << ", \"map_grown\": " << s.frontEnd().mapGrowths() << ", \"submaps\": " << g.submaps
               << ", \"graph_nodes\": " << g.nodes << ", \"loop_searches\": " << g.loop_searches
               << ", \"loop_searches_skipped\": " << g.loop_searches_skipped
+              << ", \"loop_candidates_scored\": " << g.loop_candidates_scored
               << ", \"loop_closures\": " << g.loop_closures << ", \"rejected_closures\": " << g.rejected_closures
               << ", \"optimisations\": " << g.optimisations
               << ", \"loop_window_max_m\": " << jsonNumber(g.loop_window_max_m)

@@ -155,8 +155,11 @@ TEST(GraphSlam, ALapOfARingCorridorIsClosed)
             << std::endl;
   ASSERT_GT(end_without, 1.0) << "the slip must put the front end off for the test to mean anything";
   EXPECT_EQ(without.stats.loop_closures, 0);
+  EXPECT_EQ(without.stats.loop_candidates_scored, 0);
   EXPECT_GT(with.stats.loop_closures, 0);
   EXPECT_GT(with.stats.optimisations, 0);
+  // Every search scores at least its window's coarsest blocks, one per heading at least.
+  EXPECT_GT(with.stats.loop_candidates_scored, 100L * with.stats.loop_searches);
   EXPECT_LT(end_with, 0.15);
   // The graph spreads the correction over the lap (it cannot tell where the slip was), so the lap as a whole is
   // no worse than the front end's.

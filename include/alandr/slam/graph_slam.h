@@ -44,12 +44,13 @@ namespace slam
 /// What the back end did over a run.
 struct GraphSlamStats
 {
-  int nodes = 0;                  ///< scans in the graph
-  int submaps = 0;                ///< submaps started
-  int loop_searches = 0;          ///< node x submap searches run
-  int loop_searches_skipped = 0;  ///< ... not run: the submap's last search closed nothing, from nearly here
-  int loop_closures = 0;          ///< closures accepted into the graph
-  int rejected_closures = 0;      ///< closures switched off, or above loop_max_chi2 after the last optimisation
+  int nodes = 0;                    ///< scans in the graph
+  int submaps = 0;                  ///< submaps started
+  int loop_searches = 0;            ///< node x submap searches run
+  int loop_searches_skipped = 0;    ///< ... not run: the submap's last search closed nothing, from nearly here
+  long loop_candidates_scored = 0;  ///< by those searches (CorrelativeMatch::candidates_scored): their work, untimed
+  int loop_closures = 0;            ///< closures accepted into the graph
+  int rejected_closures = 0;        ///< closures switched off, or above loop_max_chi2 after the last optimisation
   int optimisations = 0;
   double loop_window_max_m = 0.0;     ///< widest linear search window used (loop_window_growth_per_m)
   int map_placements = 0;             ///< finished submaps summed into the composed map, or moved in it (composeMap)

@@ -360,6 +360,7 @@ void GraphSlam::searchLoops(const Job& job)
   const Eigen::Vector3d floor(params_.loop_sigma_m * params_.loop_sigma_m, params_.loop_sigma_m * params_.loop_sigma_m,
                               params_.loop_sigma_rad * params_.loop_sigma_rad);
   std::vector<PoseGraphEdge> closures;
+  long scored = 0;
   // Neighbouring beams on a near wall hit the same few cells: the search scores a thinned scan, which costs a
   // fraction of the full one and weighs far walls as much as near ones. The refinement below uses every point.
   std::vector<Eigen::Vector2d> sparse;
@@ -367,6 +368,7 @@ void GraphSlam::searchLoops(const Job& job)
   for (Candidate& c : candidates)
   {
     const CorrelativeMatch m = c.matcher->match(sparse, c.seed, linear_window, angular_window);
+    scored += m.candidates_scored;
     if (!m.found || m.at_window_edge)
     {
       continue;  // on the window's border the best pose may be a slope rising out of it, not a peak
@@ -391,6 +393,7 @@ void GraphSlam::searchLoops(const Job& job)
   }
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.loop_searches += static_cast<int>(candidates.size());
+  stats_.loop_candidates_scored += scored;
   for (const Candidate& c : candidates)
   {
     SubmapEntry& e = submaps_[static_cast<size_t>(c.id)];
